@@ -1,0 +1,10 @@
+# Subsystems in dependency order; each folder builds a static library mcrsim_<name>.
+set(MCRSIM_SUBSYSTEMS core field rod contact anatomy scene sim analysis tracking)
+add_library(mcrsim INTERFACE)
+foreach(sub IN LISTS MCRSIM_SUBSYSTEMS)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+    target_link_libraries(mcrsim INTERFACE mcrsim_${sub})
+  endif()
+endforeach()
+add_library(mcrsim::mcrsim ALIAS mcrsim)

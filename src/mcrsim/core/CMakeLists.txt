@@ -1,0 +1,3 @@
+mcrsim_add_subsystem(core
+  SOURCES error.cpp so3.cpp yaml_reader.cpp
+  DEPS yaml-cpp)

@@ -1,0 +1,37 @@
+#pragma once
+// Rotations: hat map, exponential and logarithm, and the inverse Jacobians of the logarithm that the
+// rod's exact stiffness needs. Increments live in the body frame: R <- R * exp(hat(delta)).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace mcrsim::so3 {
+
+using Eigen::Matrix3d;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+inline Matrix3d hat(const Vector3d& v) {
+  Matrix3d m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
+// Unit quaternion of the rotation vector v (angle |v| about v/|v|).
+Quaterniond exp(const Vector3d& v);
+
+// Rotation vector of a unit quaternion, angle in [0, pi].
+Vector3d log(const Quaterniond& q);
+
+// c(theta) in J_r^{-1}(psi) = I + psi^/2 + c psi^ psi^, and c'(theta)/theta; both smooth at 0.
+struct LogJacobianCoefficients {
+  double c;
+  double dc_over_theta;
+};
+LogJacobianCoefficients log_jacobian_coefficients(double theta);
+
+// d log(exp(psi) exp(delta)) / d delta at delta = 0.
+Matrix3d right_jacobian_inverse(const Vector3d& psi);
+// d log(exp(delta) exp(psi)) / d delta at delta = 0.
+Matrix3d left_jacobian_inverse(const Vector3d& psi);
+
+}  // namespace mcrsim::so3
