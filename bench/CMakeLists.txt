@@ -1,7 +1,11 @@
-# Every bench_<name>.cpp is one Google Benchmark program.
+# Every bench_<name>.cpp is one Google Benchmark program (in a partial build, only those named in MCRSIM_ONLY).
 file(GLOB MCRSIM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src IN LISTS MCRSIM_BENCH_SOURCES)
   get_filename_component(name ${src} NAME_WE)
+  string(REGEX REPLACE "^bench_" "" sub ${name})
+  if(MCRSIM_ONLY AND NOT sub IN_LIST MCRSIM_ONLY)
+    continue()
+  endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE mcrsim_flags mcrsim::mcrsim benchmark::benchmark benchmark::benchmark_main)
 endforeach()

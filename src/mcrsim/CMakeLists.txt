@@ -1,7 +1,12 @@
 # Subsystems in dependency order; each folder builds a static library mcrsim_<name>.
+# MCRSIM_ONLY (a list) restricts the build to some subsystems, for working on one part in isolation.
 set(MCRSIM_SUBSYSTEMS core field rod contact anatomy scene sim analysis tracking)
+set(MCRSIM_ONLY "" CACHE STRING "Build only these subsystems (empty: all)")
 add_library(mcrsim INTERFACE)
 foreach(sub IN LISTS MCRSIM_SUBSYSTEMS)
+  if(MCRSIM_ONLY AND NOT sub IN_LIST MCRSIM_ONLY)
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
     target_link_libraries(mcrsim INTERFACE mcrsim_${sub})

@@ -1,0 +1,286 @@
+#include "mcrsim/rod/backward_euler.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "mcrsim/core/error.hpp"
+#include "mcrsim/core/so3.hpp"
+#include "mcrsim/rod/forces/cosserat_element.hpp"
+#include "mcrsim/rod/forces/magnetic_dipole.hpp"
+
+namespace mcrsim {
+
+using Eigen::Matrix3d;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+namespace {
+
+void retract(RodState& s, const std::vector<Vector6d>& increment, double scale) {
+  for (std::size_t i = 0; i < s.position.size(); ++i) {
+    s.position[i] += scale * increment[i].head<3>();
+    s.orientation[i] = (s.orientation[i] * so3::exp(scale * increment[i].tail<3>())).normalized();
+  }
+}
+
+// Largest Newton increment, translations in element lengths and rotations in radians.
+double increment_norm(const std::vector<Vector6d>& increment, double length_scale) {
+  double norm = 0.0;
+  for (const Vector6d& d : increment) {
+    norm = std::max({norm, d.head<3>().norm() / length_scale, d.tail<3>().norm()});
+  }
+  return norm;
+}
+
+// Residual in newtons: torques are divided by the element length.
+double residual_norm(const std::vector<Vector6d>& residual, double length_scale) {
+  double sum = 0.0;
+  for (const Vector6d& r : residual) sum += r.head<3>().squaredNorm() + r.tail<3>().squaredNorm() / (length_scale * length_scale);
+  return std::sqrt(sum);
+}
+
+void add_element(BlockTridiagonal& m, int a, const ElementForces& ef) {
+  m.diag(a) += ef.tangent_aa;
+  m.upper(a) += ef.tangent_ab;
+  m.lower(a + 1) += ef.tangent_ba;
+  m.diag(a + 1) += ef.tangent_bb;
+}
+
+}  // namespace
+
+BackwardEulerStepper::BackwardEulerStepper(const Rod& rod, const StepperSettings& settings)
+    : rod_(rod), settings_(settings), length_scale_(rod.total_length() / static_cast<double>(rod.elements.size())) {
+  const int n = rod.nodes();
+  matrix_.resize(n);
+  trial_matrix_.resize(n);
+  damping_.resize(n);
+  const auto un = static_cast<std::size_t>(n);
+  residual_.assign(un, Vector6d::Zero());
+  trial_residual_.assign(un, Vector6d::Zero());
+  increment_.assign(un, Vector6d::Zero());
+  velocity_.assign(un, Vector6d::Zero());
+}
+
+void BackwardEulerStepper::static_forces(const RodState& state, const MagneticField& field,
+                                         std::vector<Vector6d>& force, BlockTridiagonal* stiffness) const {
+  const int n = rod_.nodes();
+  force.assign(static_cast<std::size_t>(n), Vector6d::Zero());
+  if (stiffness) {
+    stiffness->resize(n);
+  }
+  for (int e = 0; e + 1 < n; ++e) {
+    const auto a = static_cast<std::size_t>(e);
+    const ElementForces ef = cosserat_element(state.position[a], state.orientation[a], state.position[a + 1],
+                                              state.orientation[a + 1], rod_.elements[a], stiffness != nullptr);
+    force[a] -= ef.gradient_a;
+    force[a + 1] -= ef.gradient_b;
+    if (stiffness) add_element(*stiffness, e, ef);
+  }
+  for (std::size_t i = 0; i < force.size(); ++i) force[i].head<3>() += rod_.node_mass[i] * settings_.gravity;
+  for (const NodeDipole& d : rod_.dipoles) {
+    const auto i = static_cast<std::size_t>(d.node);
+    const DipoleWrench w = dipole_wrench(d, state.position[i], state.orientation[i], field, stiffness != nullptr);
+    force[i] += w.wrench;
+    if (stiffness) stiffness->diag(d.node) -= w.jacobian;
+  }
+}
+
+void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial, double dt,
+                                    const MagneticField& field, const StepLoads& loads, bool store_damping,
+                                    std::vector<Vector6d>& residual, BlockTridiagonal& matrix) {
+  const int n = rod_.nodes();
+  const auto un = static_cast<std::size_t>(n);
+  matrix.set_zero();
+  residual.assign(un, Vector6d::Zero());
+
+  // 1. Elastic forces and their exact tangent.
+  for (int e = 0; e + 1 < n; ++e) {
+    const auto a = static_cast<std::size_t>(e);
+    const ElementForces ef = cosserat_element(trial.position[a], trial.orientation[a], trial.position[a + 1],
+                                              trial.orientation[a + 1], rod_.elements[a], true);
+    residual[a] += ef.gradient_a;
+    residual[a + 1] += ef.gradient_b;
+    add_element(matrix, e, ef);
+  }
+  // Stiffness-proportional damping uses the elastic tangent at the step's first iterate, frozen for the step,
+  // so that its derivative is exact and it vanishes for rigid motions.
+  if (store_damping) {
+    for (int i = 0; i < n; ++i) {
+      damping_.diag(i) = matrix.diag(i);
+      damping_.lower(i) = matrix.lower(i);
+      damping_.upper(i) = matrix.upper(i);
+    }
+  }
+
+  // 2. Inertia and mass-proportional damping; velocities of the backward Euler step.
+  const double h = dt;
+  const double alpha = settings_.rayleigh_mass;
+  thread_local std::vector<Matrix3d> velocity_jacobian;  // d omega / d delta, times h
+  velocity_jacobian.resize(un);
+  for (std::size_t i = 0; i < un; ++i) {
+    const Vector3d v = (trial.position[i] - start.position[i]) / h;
+    const Vector3d psi = so3::log(start.orientation[i].conjugate() * trial.orientation[i]);
+    const Vector3d w = psi / h;
+    velocity_[i].head<3>() = v;
+    velocity_[i].tail<3>() = w;
+    velocity_jacobian[i] = so3::right_jacobian_inverse(psi);
+
+    const double m = rod_.node_mass[i];
+    residual[i].head<3>() += m * ((v - start.velocity[i]) / h + alpha * v);
+    matrix.diag(static_cast<int>(i)).topLeftCorner<3, 3>() += m * (1.0 / (h * h) + alpha / h) * Matrix3d::Identity();
+
+    const Vector3d& J = rod_.node_inertia[i];
+    const Vector3d Jw = J.cwiseProduct(w);
+    residual[i].tail<3>() += J.cwiseProduct(w - start.angular_velocity[i]) / h + w.cross(Jw) + alpha * Jw;
+    const Matrix3d dres_dw = Matrix3d(J.asDiagonal()) * (1.0 / h + alpha) + so3::hat(w) * J.asDiagonal() - so3::hat(Jw);
+    matrix.diag(static_cast<int>(i)).bottomRightCorner<3, 3>() += dres_dw * velocity_jacobian[i] / h;
+  }
+
+  // 3. Stiffness-proportional damping: beta K u.
+  if (settings_.rayleigh_stiffness > 0.0) {
+    const double beta = settings_.rayleigh_stiffness;
+    thread_local std::vector<Vector6d> ku;
+    damping_.multiply(velocity_, ku);
+    auto scaled = [&](const Matrix6d& k, std::size_t j) {
+      Matrix6d out;
+      out.leftCols<3>() = k.leftCols<3>() / h;
+      out.rightCols<3>() = k.rightCols<3>() * velocity_jacobian[j] / h;
+      return out;
+    };
+    for (std::size_t i = 0; i < un; ++i) {
+      residual[i] += beta * ku[i];
+      const int ii = static_cast<int>(i);
+      matrix.diag(ii) += beta * scaled(damping_.diag(ii), i);
+      if (i > 0) matrix.lower(ii) += beta * scaled(damping_.lower(ii), i - 1);
+      if (i + 1 < un) matrix.upper(ii) += beta * scaled(damping_.upper(ii), i + 1);
+    }
+  }
+
+  // 4. Gravity and magnetic wrenches.
+  for (std::size_t i = 0; i < un; ++i) residual[i].head<3>() -= rod_.node_mass[i] * settings_.gravity;
+  for (const NodeDipole& d : rod_.dipoles) {
+    const auto i = static_cast<std::size_t>(d.node);
+    const DipoleWrench w = dipole_wrench(d, trial.position[i], trial.orientation[i], field, true);
+    residual[i] -= w.wrench;
+    matrix.diag(d.node) -= w.jacobian;
+  }
+
+  // 5. Loads held constant over the step.
+  for (std::size_t i = 0; i < loads.node_wrench.size() && i < un; ++i) residual[i] -= loads.node_wrench[i];
+
+  // 6. Prescribed nodes take no increment.
+  for (const PrescribedNode& p : loads.prescribed) {
+    residual[static_cast<std::size_t>(p.node)].setZero();
+    matrix.fix_node(p.node);
+  }
+}
+
+bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double dt, const MagneticField& field,
+                                  const StepLoads& loads, StepStats& stats) {
+  // Predictor: constant velocity; prescribed nodes at their targets.
+  const std::size_t n = state.position.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    state.position[i] = start.position[i] + dt * start.velocity[i];
+    state.orientation[i] = (start.orientation[i] * so3::exp(dt * start.angular_velocity[i])).normalized();
+  }
+  for (const PrescribedNode& p : loads.prescribed) {
+    state.position[static_cast<std::size_t>(p.node)] = p.position;
+    state.orientation[static_cast<std::size_t>(p.node)] = p.orientation;
+  }
+
+  assemble(start, state, dt, field, loads, true, residual_, matrix_);
+  double norm = residual_norm(residual_, length_scale_);
+  if (!std::isfinite(norm)) return false;
+  RodState trial = state;
+  for (int iteration = 0; iteration < settings_.max_iterations; ++iteration) {
+    ++stats.iterations;
+    if (!matrix_.factor()) return false;
+    for (std::size_t i = 0; i < n; ++i) increment_[i] = -residual_[i];
+    matrix_.solve(increment_);
+    const double step = increment_norm(increment_, length_scale_);
+    stats.increment = step;
+    if (!std::isfinite(step)) return false;
+    if (step < settings_.newton_tolerance) {
+      retract(state, increment_, 1.0);
+      return true;
+    }
+    // Backtracking line search on the residual norm.
+    double scale = 1.0;
+    double trial_norm = 0.0;
+    for (int halving = 0;; ++halving) {
+      trial.position = state.position;
+      trial.orientation = state.orientation;
+      retract(trial, increment_, scale);
+      assemble(start, trial, dt, field, loads, false, trial_residual_, trial_matrix_);
+      trial_norm = residual_norm(trial_residual_, length_scale_);
+      if (std::isfinite(trial_norm) && (trial_norm <= (1.0 - 1e-4 * scale) * norm || halving == 10)) break;
+      if (halving == 10) return false;
+      scale *= 0.5;
+    }
+    state.position.swap(trial.position);
+    state.orientation.swap(trial.orientation);
+    std::swap(residual_, trial_residual_);
+    std::swap(matrix_, trial_matrix_);
+    norm = trial_norm;
+  }
+  return false;
+}
+
+void BackwardEulerStepper::substep(RodState& state, double dt, const MagneticField& field, const StepLoads& loads,
+                                   int depth, StepStats& stats) {
+  const RodState start = state;
+  if (newton(start, state, dt, field, loads, stats)) {
+    for (std::size_t i = 0; i < state.position.size(); ++i) {
+      state.velocity[i] = (state.position[i] - start.position[i]) / dt;
+      state.angular_velocity[i] = so3::log(start.orientation[i].conjugate() * state.orientation[i]) / dt;
+    }
+    return;
+  }
+  state = start;
+  if (depth >= settings_.max_halvings) {
+    std::ostringstream message;
+    message << "Newton iterations did not converge even with the time step cut to " << dt
+            << " s (last scaled increment " << stats.increment << ", tolerance " << settings_.newton_tolerance
+            << ")";
+    throw SimulationError(message.str());
+  }
+  // Two half steps; prescribed nodes pass through the midpoint of their motion.
+  StepLoads half = loads;
+  for (PrescribedNode& p : half.prescribed) {
+    const auto i = static_cast<std::size_t>(p.node);
+    p.position = 0.5 * (start.position[i] + p.position);
+    p.orientation = start.orientation[i].slerp(0.5, p.orientation);
+  }
+  ++stats.substeps;
+  substep(state, 0.5 * dt, field, half, depth + 1, stats);
+  substep(state, 0.5 * dt, field, loads, depth + 1, stats);
+}
+
+StepStats BackwardEulerStepper::step(RodState& state, double dt, const MagneticField& field, const StepLoads& loads) {
+  StepStats stats;
+  stats.substeps = 1;
+  substep(state, dt, field, loads, 0, stats);
+  return stats;
+}
+
+RodEnergy BackwardEulerStepper::energy(const RodState& state, const MagneticField& field) const {
+  RodEnergy e;
+  for (std::size_t a = 0; a + 1 < state.position.size(); ++a) {
+    e.elastic += cosserat_element(state.position[a], state.orientation[a], state.position[a + 1],
+                                  state.orientation[a + 1], rod_.elements[a], false)
+                     .energy;
+  }
+  for (std::size_t i = 0; i < state.position.size(); ++i) {
+    e.kinetic += 0.5 * rod_.node_mass[i] * state.velocity[i].squaredNorm();
+    e.kinetic += 0.5 * state.angular_velocity[i].dot(rod_.node_inertia[i].cwiseProduct(state.angular_velocity[i]));
+    e.gravity -= rod_.node_mass[i] * settings_.gravity.dot(state.position[i]);
+  }
+  for (const NodeDipole& d : rod_.dipoles) {
+    const auto i = static_cast<std::size_t>(d.node);
+    e.magnetic += dipole_wrench(d, state.position[i], state.orientation[i], field, false).energy;
+  }
+  return e;
+}
+
+}  // namespace mcrsim

@@ -1,0 +1,91 @@
+#pragma once
+// Implicit time stepping of the rod: backward Euler on node poses, Newton iterations with the exact tangent,
+// a backtracking line search on the residual, and an O(n) block-tridiagonal solve per iteration. A step whose
+// Newton solve fails is retried as two half steps, recursively; when even the smallest substep fails the
+// step throws SimulationError and the state is left as it was before the step.
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "mcrsim/field/magnetic_field.hpp"
+#include "mcrsim/rod/block_tridiagonal.hpp"
+#include "mcrsim/rod/instrument.hpp"
+#include "mcrsim/rod/rod_state.hpp"
+
+namespace mcrsim {
+
+struct StepperSettings {
+  double newton_tolerance = 1e-7;  // on the Newton increment: |dx| / element length and |d theta| (rad)
+  int max_iterations = 25;
+  int max_halvings = 5;            // a failed step retries down to dt / 2^max_halvings
+  double rayleigh_mass = 0.0;      // 1/s: damping force -rayleigh_mass * M * v
+  double rayleigh_stiffness = 0.01;  // s: damping force -rayleigh_stiffness * K * v
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
+};
+
+// A node whose pose is imposed for the step (the clamp at the base, later the advancer).
+struct PrescribedNode {
+  int node = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+};
+
+struct StepLoads {
+  std::vector<PrescribedNode> prescribed;
+  // Constant generalised force per node during the step: (force world, torque body). Empty: none.
+  std::vector<Vector6d> node_wrench;
+};
+
+struct StepStats {
+  int iterations = 0;  // Newton iterations, all substeps together
+  int substeps = 1;
+  double increment = 0.0;  // last scaled Newton increment
+};
+
+// Energies of a state, J.
+struct RodEnergy {
+  double elastic = 0.0;
+  double kinetic = 0.0;
+  double magnetic = 0.0;
+  double gravity = 0.0;
+  double total() const { return elastic + kinetic + magnetic + gravity; }
+};
+
+class BackwardEulerStepper {
+ public:
+  BackwardEulerStepper(const Rod& rod, const StepperSettings& settings);
+
+  // Advances `state` by dt under `field` and `loads`.
+  StepStats step(RodState& state, double dt, const MagneticField& field, const StepLoads& loads);
+
+  RodEnergy energy(const RodState& state, const MagneticField& field) const;
+
+  // Residual r(q) and Newton matrix dr/dq of the step from `start` to `trial` (exposed for tests).
+  void assemble(const RodState& start, const RodState& trial, double dt, const MagneticField& field,
+                const StepLoads& loads, bool store_damping, std::vector<Vector6d>& residual,
+                BlockTridiagonal& matrix);
+
+  // Generalised elastic + magnetic + gravity force on every node at a state, and its Jacobian
+  // (-d force / d q assembled into `stiffness`); exposed for tests of the exact tangents.
+  void static_forces(const RodState& state, const MagneticField& field, std::vector<Vector6d>& force,
+                     BlockTridiagonal* stiffness) const;
+
+  // The Newton matrix factorised at the end of the last step (for contact compliance).
+  const BlockTridiagonal& newton_matrix() const { return matrix_; }
+  const Rod& rod() const { return rod_; }
+  const StepperSettings& settings() const { return settings_; }
+
+ private:
+  bool newton(const RodState& start, RodState& state, double dt, const MagneticField& field, const StepLoads& loads,
+              StepStats& stats);
+  void substep(RodState& state, double dt, const MagneticField& field, const StepLoads& loads, int depth,
+               StepStats& stats);
+
+  const Rod& rod_;
+  StepperSettings settings_;
+  double length_scale_;
+  BlockTridiagonal matrix_, trial_matrix_, damping_;
+  std::vector<Vector6d> residual_, trial_residual_, increment_, velocity_;
+};
+
+}  // namespace mcrsim

@@ -1,0 +1,43 @@
+#pragma once
+// Block-tridiagonal matrix of 6x6 node blocks and its O(n) block LU (block Thomas algorithm). The Newton
+// matrix of a rod couples each node only to its neighbours, so one factorisation costs n small LUs. The
+// factorisation is kept for further solves (the contact compliance needs one solve per contact direction).
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <vector>
+
+namespace mcrsim {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+class BlockTridiagonal {
+ public:
+  void resize(int nodes);
+  void set_zero();
+  int size() const { return static_cast<int>(diag_.size()); }
+
+  Matrix6d& diag(int i) { return diag_[static_cast<std::size_t>(i)]; }
+  Matrix6d& lower(int i) { return lower_[static_cast<std::size_t>(i)]; }  // A(i, i-1), i >= 1
+  Matrix6d& upper(int i) { return upper_[static_cast<std::size_t>(i)]; }  // A(i, i+1), i < n-1
+  const Matrix6d& diag(int i) const { return diag_[static_cast<std::size_t>(i)]; }
+  const Matrix6d& lower(int i) const { return lower_[static_cast<std::size_t>(i)]; }
+  const Matrix6d& upper(int i) const { return upper_[static_cast<std::size_t>(i)]; }
+
+  // y = A x
+  void multiply(const std::vector<Vector6d>& x, std::vector<Vector6d>& y) const;
+  // Makes node i a Dirichlet node: identity row, zero coupling column.
+  void fix_node(int i);
+
+  // Factorises A; false when a pivot block is singular or not finite.
+  bool factor();
+  // Solves A x = b in place (after factor()).
+  void solve(std::vector<Vector6d>& b) const;
+
+ private:
+  std::vector<Matrix6d> diag_, lower_, upper_;
+  std::vector<Eigen::PartialPivLU<Matrix6d>> pivots_;  // LU of the Schur-complemented diagonal blocks
+  std::vector<Matrix6d> coupling_;                     // pivot_i^{-1} * upper_i
+};
+
+}  // namespace mcrsim

@@ -1,0 +1,28 @@
+#pragma once
+// Elastic energy of one rod element between nodes a and b (Simo-Reissner / Cosserat rod).
+//   curvature-twist  kappa = log(R_a^T R_b) / L           (exact for constant curvature: no locking, and the
+//                                                          tip angle of a pure end couple is exact)
+//   stretch-shear    gamma = (R_a^T + R_b^T)(x_b - x_a) / (2 L) - e1
+//   energy           U = L/2 (kappa^T K kappa + gamma^T C gamma),  K = diag(GJ, EI, EI), C = diag(EA, kGA, kGA)
+// The gradient and the exact tangent are with respect to world position increments and body-frame rotation
+// increments, R <- R exp(hat(delta)); node order in the 12-vectors is [x_a, delta_a, x_b, delta_b].
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "mcrsim/rod/block_tridiagonal.hpp"
+#include "mcrsim/rod/instrument.hpp"
+
+namespace mcrsim {
+
+struct ElementForces {
+  double energy = 0.0;
+  Vector6d gradient_a = Vector6d::Zero();  // dU/d(x_a, delta_a): minus the force and body torque on node a
+  Vector6d gradient_b = Vector6d::Zero();
+  Matrix6d tangent_aa, tangent_ab, tangent_ba, tangent_bb;  // d gradient_i / d q_j
+};
+
+// With `with_tangent` false only energy and gradient are computed.
+ElementForces cosserat_element(const Eigen::Vector3d& xa, const Eigen::Quaterniond& qa, const Eigen::Vector3d& xb,
+                               const Eigen::Quaterniond& qb, const ElementProperties& element, bool with_tangent);
+
+}  // namespace mcrsim

@@ -1,0 +1,17 @@
+#include "mcrsim/rod/rod_state.hpp"
+
+namespace mcrsim {
+
+RodState straight_state(const Rod& rod, const Pose& base) {
+  RodState s;
+  const Eigen::Vector3d axis = base.orientation * Eigen::Vector3d::UnitX();
+  for (double arc : rod.arc_length) {
+    s.position.push_back(base.position + arc * axis);
+    s.orientation.push_back(base.orientation);
+    s.velocity.push_back(Eigen::Vector3d::Zero());
+    s.angular_velocity.push_back(Eigen::Vector3d::Zero());
+  }
+  return s;
+}
+
+}  // namespace mcrsim

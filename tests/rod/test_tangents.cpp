@@ -1,0 +1,245 @@
+// Exact tangents against central finite differences: elastic element, magnetic torque and force, gravity,
+// and the whole backward-Euler Newton matrix (inertia and damping included).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "mcrsim/core/so3.hpp"
+#include "mcrsim/rod/forces/cosserat_element.hpp"
+#include "mcrsim/rod/forces/magnetic_dipole.hpp"
+#include "rod_fixtures.hpp"
+
+namespace mcrsim {
+namespace {
+
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+Quaterniond random_rotation(std::mt19937& rng, double angle) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  return so3::exp(Vector3d(g(rng), g(rng), g(rng)).normalized() * angle);
+}
+
+// Perturbs node pose coordinate k (0..2: position, 3..5: body rotation) by eps.
+void perturb(Vector3d& x, Quaterniond& q, int k, double eps) {
+  if (k < 3) {
+    x[k] += eps;
+  } else {
+    Vector3d d = Vector3d::Zero();
+    d[k - 3] = eps;
+    q = (q * so3::exp(d)).normalized();
+  }
+}
+
+struct ElementCase {
+  Vector3d xa, xb;
+  Quaterniond qa, qb;
+  ElementProperties props;
+};
+
+ElementCase random_element(std::mt19937& rng, double bend) {
+  Rod rod = discretize({test::tube_segment(0.01, 1)}, {});
+  ElementCase c;
+  c.props = rod.elements[0];
+  c.qa = random_rotation(rng, 1.0);
+  c.qb = c.qa * random_rotation(rng, bend);
+  std::normal_distribution<double> g(0.0, 1.0);
+  c.xa = Vector3d(g(rng), g(rng), g(rng)) * 1e-3;
+  // a chord near the rest length with stretch and shear of a few percent
+  c.xb = c.xa + c.qa * (Vector3d(0.01, 0, 0) + Vector3d(g(rng), g(rng), g(rng)) * 3e-4);
+  return c;
+}
+
+TEST(CosseratElement, GradientMatchesEnergyDifferences) {
+  std::mt19937 rng(7);
+  for (double bend : {1e-6, 0.1, 0.8, 2.0}) {
+    ElementCase c = random_element(rng, bend);
+    const ElementForces f = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, false);
+    const double scale = f.gradient_a.cwiseAbs().maxCoeff() + f.gradient_b.cwiseAbs().maxCoeff();
+    for (int node = 0; node < 2; ++node) {
+      for (int k = 0; k < 6; ++k) {
+        const double eps = k < 3 ? 1e-8 : 1e-6;
+        ElementCase p = c, m = c;
+        perturb(node == 0 ? p.xa : p.xb, node == 0 ? p.qa : p.qb, k, eps);
+        perturb(node == 0 ? m.xa : m.xb, node == 0 ? m.qa : m.qb, k, -eps);
+        const double fd = (cosserat_element(p.xa, p.qa, p.xb, p.qb, c.props, false).energy -
+                           cosserat_element(m.xa, m.qa, m.xb, m.qb, c.props, false).energy) /
+                          (2 * eps);
+        const double analytic = node == 0 ? f.gradient_a[k] : f.gradient_b[k];
+        EXPECT_NEAR(analytic, fd, 1e-6 * scale) << "bend " << bend << " node " << node << " dof " << k;
+      }
+    }
+  }
+}
+
+// Bending and stretch-shear stiffness differ by ~1e8, so each part is checked alone as well as together.
+class CosseratTangent : public ::testing::TestWithParam<int> {};
+
+TEST_P(CosseratTangent, MatchesGradientDifferences) {
+  std::mt19937 rng(11);
+  for (double bend : {1e-7, 0.03, 0.5, 1.5, 2.8}) {
+    ElementCase c = random_element(rng, bend);
+    if (GetParam() == 1) c.props.stretch_shear_stiffness.setZero();
+    if (GetParam() == 2) c.props.bend_twist_stiffness.setZero();
+    const ElementForces f = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, true);
+    Eigen::Matrix<double, 12, 12> T;
+    T << f.tangent_aa, f.tangent_ab, f.tangent_ba, f.tangent_bb;
+    Eigen::Matrix<double, 12, 12> fd;
+    for (int node = 0; node < 2; ++node) {
+      for (int k = 0; k < 6; ++k) {
+        const double eps = k < 3 ? 1e-9 : 1e-7;
+        ElementCase p = c, m = c;
+        perturb(node == 0 ? p.xa : p.xb, node == 0 ? p.qa : p.qb, k, eps);
+        perturb(node == 0 ? m.xa : m.xb, node == 0 ? m.qa : m.qb, k, -eps);
+        const ElementForces fp = cosserat_element(p.xa, p.qa, p.xb, p.qb, c.props, false);
+        const ElementForces fm = cosserat_element(m.xa, m.qa, m.xb, m.qb, c.props, false);
+        Eigen::Matrix<double, 12, 1> gp, gm;
+        gp << fp.gradient_a, fp.gradient_b;
+        gm << fm.gradient_a, fm.gradient_b;
+        fd.col(6 * node + k) = (gp - gm) / (2 * eps);
+      }
+    }
+    // Compare block by block with the scale of each block type (forces vs torques, per metre vs per radian).
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) {
+        const Eigen::Matrix3d a = T.block<3, 3>(3 * i, 3 * j);
+        const Eigen::Matrix3d b = fd.block<3, 3>(3 * i, 3 * j);
+        const double scale = std::max(T.block<3, 12>(3 * i, 0).cwiseAbs().maxCoeff(), 1e-300);
+        EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 2e-5 * scale) << "bend " << bend << " block " << i << "," << j
+                                                             << "\nanalytic\n" << a << "\nfd\n" << b;
+      }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Parts, CosseratTangent, ::testing::Values(0, 1, 2));
+
+TEST(CosseratElement, RigidMotionCarriesNoEnergy) {
+  std::mt19937 rng(3);
+  ElementCase c = random_element(rng, 0.0);
+  c.qb = c.qa;
+  c.xb = c.xa + c.qa * Vector3d(c.props.rest_length, 0, 0);
+  const ElementForces f = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, false);
+  EXPECT_NEAR(f.energy, 0.0, 1e-20);
+  EXPECT_LT(f.gradient_a.norm() + f.gradient_b.norm(), 1e-9);
+}
+
+TEST(MagneticDipole, WrenchIsMinusEnergyGradientAndJacobianIsExact) {
+  test::QuadraticField field;
+  std::mt19937 rng(5);
+  NodeDipole d{0, Vector3d(0.002, 0.0, 0.0), Vector3d(0.01, 0.002, -0.004)};
+  const Vector3d x0(0.01, -0.02, 0.03);
+  const Quaterniond q0 = random_rotation(rng, 0.7);
+  const DipoleWrench w = dipole_wrench(d, x0, q0, field, true);
+  for (int k = 0; k < 6; ++k) {
+    const double eps = 1e-7;
+    Vector3d xp = x0, xm = x0;
+    Quaterniond qp = q0, qm = q0;
+    perturb(xp, qp, k, eps);
+    perturb(xm, qm, k, -eps);
+    const DipoleWrench wp = dipole_wrench(d, xp, qp, field, false);
+    const DipoleWrench wm = dipole_wrench(d, xm, qm, field, false);
+    const double energy_fd = (wp.energy - wm.energy) / (2 * eps);
+    EXPECT_NEAR(w.wrench[k], -energy_fd, 1e-8 * w.wrench.cwiseAbs().maxCoeff()) << "dof " << k;
+    const Vector6d col = (wp.wrench - wm.wrench) / (2 * eps);
+    EXPECT_LT((w.jacobian.col(k) - col).cwiseAbs().maxCoeff(), 1e-6 * w.jacobian.cwiseAbs().maxCoeff())
+        << "dof " << k << "\n" << w.jacobian.col(k).transpose() << "\n" << col.transpose();
+  }
+}
+
+TEST(MagneticDipole, UniformFieldGivesPureCouple) {
+  UniformField field(Vector3d(0.0, 0.02, 0.0));
+  NodeDipole d{0, Vector3d::Zero(), Vector3d(0.05, 0, 0)};
+  const DipoleWrench w = dipole_wrench(d, Vector3d::Zero(), Quaterniond::Identity(), field, false);
+  EXPECT_EQ(w.wrench.head<3>().norm(), 0.0);
+  // m x b = 0.05 x 0.02 about +z
+  EXPECT_NEAR(w.wrench[5], 0.05 * 0.02, 1e-15);
+}
+
+// The assembled Newton matrix of a whole step (elastic, inertia, Rayleigh damping, magnets with gradient
+// forces, gravity) is the derivative of the assembled residual.
+TEST(BackwardEuler, NewtonMatrixMatchesResidualDifferences) {
+  test::QuadraticField field;
+  SegmentSpec prox = test::tube_segment(0.05, 4, 600e6);
+  SegmentSpec dist = test::tube_segment(0.03, 3);
+  dist.magnetization = 2e4;
+  MagnetSpec magnet{0.0, 4e-3, 1.33e-3, 0.86e-3, 1.45};
+  const Rod rod = discretize({prox, dist}, {magnet});
+  StepperSettings settings;
+  settings.rayleigh_mass = 0.7;
+  settings.rayleigh_stiffness = 0.02;
+  settings.gravity = Vector3d(0, -9.81, 0);
+  BackwardEulerStepper stepper(rod, settings);
+
+  std::mt19937 rng(9);
+  std::normal_distribution<double> g(0.0, 1.0);
+  RodState start = straight_state(rod, Pose{});
+  for (int i = 0; i < start.nodes(); ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    start.velocity[u] = Vector3d(g(rng), g(rng), g(rng)) * 0.01;
+    start.angular_velocity[u] = Vector3d(g(rng), g(rng), g(rng)) * 0.3;
+  }
+  RodState trial = start;
+  for (int i = 0; i < trial.nodes(); ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    trial.position[u] += Vector3d(g(rng), g(rng), g(rng)) * 2e-4;
+    trial.orientation[u] = (trial.orientation[u] * so3::exp(Vector3d(g(rng), g(rng), g(rng)) * 0.05)).normalized();
+  }
+  const double dt = 0.01;
+  StepLoads loads;
+  std::vector<Vector6d> r0, rp, rm;
+  BlockTridiagonal A, scratch;
+  A.resize(rod.nodes());
+  scratch.resize(rod.nodes());
+  stepper.assemble(start, trial, dt, field, loads, true, r0, A);
+  for (int node = 0; node < rod.nodes(); ++node) {
+    for (int k = 0; k < 6; ++k) {
+      const double eps = k < 3 ? 1e-9 : 1e-7;
+      RodState p = trial, m = trial;
+      const auto u = static_cast<std::size_t>(node);
+      perturb(p.position[u], p.orientation[u], k, eps);
+      perturb(m.position[u], m.orientation[u], k, -eps);
+      stepper.assemble(start, p, dt, field, loads, false, rp, scratch);
+      stepper.assemble(start, m, dt, field, loads, false, rm, scratch);
+      for (int row = std::max(0, node - 1); row <= std::min(rod.nodes() - 1, node + 1); ++row) {
+        const auto ur = static_cast<std::size_t>(row);
+        const Vector6d fd = (rp[ur] - rm[ur]) / (2 * eps);
+        const Matrix6d& block = row == node ? A.diag(row) : (row < node ? A.upper(row) : A.lower(row));
+        const double scale = std::max(A.diag(row).cwiseAbs().maxCoeff(), 1e-300);
+        EXPECT_LT((block.col(k) - fd).cwiseAbs().maxCoeff(), 1e-5 * scale)
+            << "row " << row << " node " << node << " dof " << k << "\n"
+            << block.col(k).transpose() << "\n"
+            << fd.transpose();
+      }
+    }
+  }
+}
+
+TEST(BlockTridiagonal, SolvesLikeADenseLU) {
+  std::mt19937 rng(1);
+  const int n = 7;
+  BlockTridiagonal A;
+  A.resize(n);
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(6 * n, 6 * n);
+  for (int i = 0; i < n; ++i) {
+    A.diag(i) = Matrix6d::Random() + 8.0 * Matrix6d::Identity();
+    dense.block<6, 6>(6 * i, 6 * i) = A.diag(i);
+    if (i > 0) {
+      A.lower(i) = Matrix6d::Random();
+      dense.block<6, 6>(6 * i, 6 * (i - 1)) = A.lower(i);
+    }
+    if (i + 1 < n) {
+      A.upper(i) = Matrix6d::Random();
+      dense.block<6, 6>(6 * i, 6 * (i + 1)) = A.upper(i);
+    }
+  }
+  Eigen::VectorXd b = Eigen::VectorXd::Random(6 * n);
+  std::vector<Vector6d> x(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = b.segment<6>(6 * i);
+  ASSERT_TRUE(A.factor());
+  A.solve(x);
+  const Eigen::VectorXd ref = dense.lu().solve(b);
+  for (int i = 0; i < n; ++i) EXPECT_LT((x[static_cast<std::size_t>(i)] - ref.segment<6>(6 * i)).norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace mcrsim
