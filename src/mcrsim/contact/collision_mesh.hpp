@@ -1,0 +1,111 @@
+#pragma once
+// Proximity queries against a static triangle surface whose normals point into the free space the
+// instrument moves in: closest points with the side known, and rod-capsule contact candidates.
+#include <Eigen/Core>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "mcrsim/contact/aabb_tree.hpp"
+#include "mcrsim/contact/triangle_mesh.hpp"
+
+namespace mcrsim {
+
+// Where on a triangle a closest point lies. Edge k joins corners k and k+1 (mod 3); vertex k is corner k.
+enum class MeshFeature { face, edge, vertex };
+
+struct ClosestPoint {
+  bool found = false;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();   // on the mesh, m
+  // Angle-weighted pseudo-normal of the feature (Baerentzen & Aanaes 2005): its sign against
+  // (query - point) tells the side correctly also at edges and vertices. Unit length.
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  double distance = std::numeric_limits<double>::infinity();  // unsigned, m
+  double signed_distance = std::numeric_limits<double>::infinity();  // > 0 in free space, m
+  int triangle = -1;
+  MeshFeature feature = MeshFeature::face;
+  int feature_index = 0;  // local edge or corner index within `triangle`
+};
+
+// One piece of the rod's centre line between two points, as a capsule of the rod's outer radius.
+struct RodSegment {
+  Eigen::Vector3d start;
+  Eigen::Vector3d end;
+  double radius = 0.0;  // m
+};
+
+struct ProximityOptions {
+  // Candidates are reported while the gap (rod surface to wall) is at most this, m.
+  double alarm_distance = 0.0;
+  // The axis is probed at points no farther apart than this, independent of the mechanical nodes, m.
+  // A convex wall feature of curvature radius R between two probes is seen with a gap error of at
+  // most spacing^2 / (8 R); planar walls are exact.
+  double max_sample_spacing = 1e-3;
+  // How far behind a wall (axis distance) a probe still counts as penetrating that wall rather than
+  // lying on the far side of a thin wall, m. Negative: use the segment's radius.
+  double max_penetration = -1.0;
+};
+
+struct ContactCandidate {
+  int segment = -1;                                      // index into the segment list
+  double parameter = 0.0;                                // along the segment, 0 at start, 1 at end
+  Eigen::Vector3d axis_point = Eigen::Vector3d::Zero();  // on the rod's centre line, m
+  Eigen::Vector3d wall_point = Eigen::Vector3d::Zero();  // closest point on the mesh, m
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();      // unit, from the wall into free space
+  double gap = 0.0;  // rod surface to wall along `normal`, m; negative when penetrating
+  int triangle = -1;
+  MeshFeature feature = MeshFeature::face;
+};
+
+// Closest point on one triangle, with the feature it lies on (Ericson, Real-Time Collision Detection 5.1.5).
+struct TrianglePoint {
+  Eigen::Vector3d point;
+  MeshFeature feature;
+  int feature_index;
+};
+TrianglePoint closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                        const Eigen::Vector3d& c);
+
+class CollisionMesh {
+ public:
+  // The mesh should be merged and free of degenerate triangles (load_mesh/place_mesh do that).
+  explicit CollisionMesh(TriangleMesh mesh);
+
+  const TriangleMesh& mesh() const { return mesh_; }
+  const AabbTree& tree() const { return tree_; }
+  const Aabb& bounds() const { return bounds_; }
+  const Eigen::Vector3d& face_normal(int triangle) const { return face_normals_[static_cast<std::size_t>(triangle)]; }
+  Eigen::Vector3d vertex(int triangle, int corner) const {
+    return mesh_.vertices[static_cast<std::size_t>(mesh_.triangles[static_cast<std::size_t>(triangle)][corner])];
+  }
+  // Pseudo-normal of a triangle's feature (face normal, edge or vertex pseudo-normal).
+  Eigen::Vector3d pseudo_normal(int triangle, MeshFeature feature, int feature_index) const;
+
+  // Nearest point of the mesh to p; found == false when nothing lies within max_distance.
+  ClosestPoint closest_point(const Eigen::Vector3d& p,
+                             double max_distance = std::numeric_limits<double>::infinity()) const;
+
+  // Every local minimum of the distance from each probe point on the segments to the surface whose
+  // gap is within the alarm distance (walls on several sides of a probe are all reported). `out`
+  // is cleared first; results are ordered by segment, then parameter.
+  void proximity(std::span<const RodSegment> segments, const ProximityOptions& options,
+                 std::vector<ContactCandidate>& out) const;
+  std::vector<ContactCandidate> proximity(std::span<const RodSegment> segments, const ProximityOptions& options) const;
+
+ private:
+  void probe(const Eigen::Vector3d& p, int segment, double parameter, double radius, const ProximityOptions& options,
+             std::vector<ContactCandidate>& out) const;
+  double squared_distance_to_triangle(const Eigen::Vector3d& p, int triangle) const;
+
+  TriangleMesh mesh_;
+  AabbTree tree_;
+  Aabb bounds_;
+  std::vector<Eigen::Vector3d> face_normals_;
+  std::vector<Eigen::Vector3d> vertex_normals_;  // angle-weighted
+  std::vector<Eigen::Vector3d> edge_normals_;    // sum of the adjacent face normals, normalised
+  std::vector<Eigen::Vector3i> triangle_edges_;  // global edge index of each triangle's local edge k
+  std::vector<int> edge_triangle_offsets_, edge_triangles_;      // CSR: triangles on each edge
+  std::vector<int> vertex_triangle_offsets_, vertex_triangles_;  // CSR: triangles on each vertex
+};
+
+}  // namespace mcrsim
