@@ -7,7 +7,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libassimp-dev libceres-dev
-  libopenvdb-dev
+  libopenvdb-dev libboost-iostreams-dev
   python3 python3-numpy python3-matplotlib
 )
 missing=()
