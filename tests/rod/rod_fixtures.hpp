@@ -81,7 +81,7 @@ inline StepLoads clamp_at(const Pose& base) {
 
 inline StepperSettings static_settings() {
   StepperSettings s;
-  s.newton_tolerance = 1e-11;
+  s.newton_tolerance = 1e-10;
   s.max_iterations = 50;
   s.rayleigh_stiffness = 0.0;
   s.rayleigh_mass = 0.0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "mcrsim/core/error.hpp"
@@ -33,13 +34,6 @@ double increment_norm(const std::vector<Vector6d>& increment, double length_scal
   return norm;
 }
 
-// Residual in newtons: torques are divided by the element length.
-double residual_norm(const std::vector<Vector6d>& residual, double length_scale) {
-  double sum = 0.0;
-  for (const Vector6d& r : residual) sum += r.head<3>().squaredNorm() + r.tail<3>().squaredNorm() / (length_scale * length_scale);
-  return std::sqrt(sum);
-}
-
 void add_element(BlockTridiagonal& m, int a, const ElementForces& ef) {
   m.diag(a) += ef.tangent_aa;
   m.upper(a) += ef.tangent_ab;
@@ -59,6 +53,7 @@ BackwardEulerStepper::BackwardEulerStepper(const Rod& rod, const StepperSettings
   residual_.assign(un, Vector6d::Zero());
   trial_residual_.assign(un, Vector6d::Zero());
   increment_.assign(un, Vector6d::Zero());
+  trial_increment_.assign(un, Vector6d::Zero());
   velocity_.assign(un, Vector6d::Zero());
 }
 
@@ -189,40 +184,46 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
     state.orientation[static_cast<std::size_t>(p.node)] = p.orientation;
   }
 
-  assemble(start, state, dt, field, loads, true, residual_, matrix_);
-  double norm = residual_norm(residual_, length_scale_);
-  if (!std::isfinite(norm)) return false;
+  // Newton increment at the current iterate: assemble, factorise, solve.
+  auto newton_increment = [&](const RodState& at, bool first) {
+    assemble(start, at, dt, field, loads, first, residual_, matrix_);
+    if (!matrix_.factor()) return std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < n; ++i) increment_[i] = -residual_[i];
+    matrix_.solve(increment_);
+    const double norm = increment_norm(increment_, length_scale_);
+    return std::isfinite(norm) ? norm : std::numeric_limits<double>::infinity();
+  };
+
+  double norm = newton_increment(state, true);
   RodState trial = state;
   for (int iteration = 0; iteration < settings_.max_iterations; ++iteration) {
     ++stats.iterations;
-    if (!matrix_.factor()) return false;
-    for (std::size_t i = 0; i < n; ++i) increment_[i] = -residual_[i];
-    matrix_.solve(increment_);
-    const double step = increment_norm(increment_, length_scale_);
-    stats.increment = step;
-    if (!std::isfinite(step)) return false;
-    if (step < settings_.newton_tolerance) {
+    stats.increment = norm;
+    if (!std::isfinite(norm)) return false;
+    if (norm < settings_.newton_tolerance) {
       retract(state, increment_, 1.0);
       return true;
     }
-    // Backtracking line search on the residual norm.
+    // Damped Newton with Deuflhard's natural monotonicity test: a step is taken when the simplified Newton
+    // correction at the trial point (old factorisation, new residual) is smaller than this increment. Unlike a
+    // residual norm it does not depend on how forces and torques, or stiff stretching and soft bending, are
+    // weighted against each other.
     double scale = 1.0;
-    double trial_norm = 0.0;
-    for (int halving = 0;; ++halving) {
+    for (;;) {
       trial.position = state.position;
       trial.orientation = state.orientation;
       retract(trial, increment_, scale);
       assemble(start, trial, dt, field, loads, false, trial_residual_, trial_matrix_);
-      trial_norm = residual_norm(trial_residual_, length_scale_);
-      if (std::isfinite(trial_norm) && (trial_norm <= (1.0 - 1e-4 * scale) * norm || halving == 10)) break;
-      if (halving == 10) return false;
+      for (std::size_t i = 0; i < n; ++i) trial_increment_[i] = -trial_residual_[i];
+      matrix_.solve(trial_increment_);
+      const double simplified = increment_norm(trial_increment_, length_scale_);
+      if (std::isfinite(simplified) && simplified <= (1.0 - 0.25 * scale) * norm) break;
       scale *= 0.5;
+      if (scale < 1.0 / 1024.0) return false;
     }
     state.position.swap(trial.position);
     state.orientation.swap(trial.orientation);
-    std::swap(residual_, trial_residual_);
-    std::swap(matrix_, trial_matrix_);
-    norm = trial_norm;
+    norm = newton_increment(state, false);
   }
   return false;
 }

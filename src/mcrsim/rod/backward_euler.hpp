@@ -85,7 +85,7 @@ class BackwardEulerStepper {
   StepperSettings settings_;
   double length_scale_;
   BlockTridiagonal matrix_, trial_matrix_, damping_;
-  std::vector<Vector6d> residual_, trial_residual_, increment_, velocity_;
+  std::vector<Vector6d> residual_, trial_residual_, increment_, trial_increment_, velocity_;
 };
 
 }  // namespace mcrsim
