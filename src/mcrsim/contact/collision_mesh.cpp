@@ -186,7 +186,8 @@ void CollisionMesh::proximity(std::span<const RodSegment> segments, const Proxim
   for (std::size_t i = 0; i < segments.size(); ++i) {
     const RodSegment& s = segments[i];
     const double length = (s.end - s.start).norm();
-    const int pieces = std::max(1, static_cast<int>(std::ceil(length / spacing)));
+    // The slack keeps a length that is a whole number of spacings from gaining a piece to rounding.
+    const int pieces = std::max(1, static_cast<int>(std::ceil(length / spacing * (1.0 - 1e-12))));
     const bool joined = i + 1 < segments.size() && segments[i + 1].start == s.end;
     const int last = joined ? pieces - 1 : pieces;  // a shared node is probed by the next segment
     for (int k = 0; k <= last; ++k) {

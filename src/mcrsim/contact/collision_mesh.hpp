@@ -2,6 +2,7 @@
 // Proximity queries against a static triangle surface whose normals point into the free space the
 // instrument moves in: closest points with the side known, and rod-capsule contact candidates.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <limits>
 #include <span>
 #include <vector>

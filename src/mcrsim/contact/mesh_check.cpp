@@ -1,5 +1,6 @@
 #include "mcrsim/contact/mesh_check.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
