@@ -11,9 +11,9 @@ namespace mcrsim {
 
 namespace {
 
-// Below this fraction of the radius from the axis, the closed forms lose digits to cancellation (error ~ eps / k^2),
-// so the axis series (exact to (rho/a)^4 ~ 1e-16) is used instead.
-constexpr double kAxisFraction = 1e-4;
+// Below this fraction of the radius from the axis, the closed forms lose digits to cancellation (error ~ eps / k^2,
+// k^2 ~ 4 rho / a), so the axis series (truncation ~ (rho/a)^4) is used instead; 1e-3 balances the two near 1e-12.
+constexpr double kAxisFraction = 1e-3;
 
 // Forward-mode dual number carrying d/drho and d/dz, to differentiate the loop's closed form exactly.
 struct Dual {
@@ -82,11 +82,13 @@ Cylindrical loop_cylindrical(double a, double rho, double z) {
   Cylindrical c;
   c.br = br.v;
   c.bz = bz.v;
-  c.dbr_dr = br.dr;
-  c.dbr_dz = br.dz;
-  c.dbz_dr = bz.dr;
+  // Curl and divergence vanish in exact arithmetic; imposing them removes the cancellation error of the
+  // closed form's rho-derivative near the axis.
   c.dbz_dz = bz.dz;
+  c.dbr_dz = 0.5 * (br.dz + bz.dr);
+  c.dbz_dr = c.dbr_dz;
   c.br_over_rho = br.v / rho;
+  c.dbr_dr = -c.dbz_dz - c.br_over_rho;
   return c;
 }
 

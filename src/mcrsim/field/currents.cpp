@@ -11,6 +11,78 @@ Eigen::VectorXd least_squares(const Eigen::MatrixXd& M, const Eigen::VectorXd& r
   const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(M);
   return cod.solve(rhs);
 }
+// min |M x - t| subject to |x_j| <= c_j: a primal active-set method (Stark & Parker's BVLS, simplified) started
+// from a feasible point. Each round either solves the free coils exactly and releases the bound coil whose
+// multiplier has the wrong sign, or steps to the first bound on the way and fixes that coil; the problem is convex,
+// so the KKT point it stops at is the global optimum.
+Eigen::VectorXd bounded_least_squares(const Eigen::MatrixXd& M, const Eigen::VectorXd& t, const Eigen::VectorXd& c,
+                                      Eigen::VectorXd x) {
+  const Eigen::Index n = M.cols();
+  x = x.cwiseMax(-c).cwiseMin(c);
+  std::vector<int> state(static_cast<std::size_t>(n), 0);  // -1 at lower bound, +1 at upper, 0 free
+  auto at = [&](Eigen::Index j) -> int& { return state[static_cast<std::size_t>(j)]; };
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (x[j] >= c[j] * (1 - 1e-12)) at(j) = 1;
+    if (x[j] <= -c[j] * (1 - 1e-12)) at(j) = -1;
+  }
+  const double scale = M.norm() * c.cwiseAbs().maxCoeff() + t.norm();
+  for (Eigen::Index round = 0; round < 10 * n + 10; ++round) {
+    std::vector<Eigen::Index> free;
+    Eigen::VectorXd rhs = t;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (at(j) != 0) {
+        x[j] = at(j) * c[j];
+        rhs -= M.col(j) * x[j];
+      } else {
+        free.push_back(j);
+      }
+    }
+    Eigen::VectorXd target_free;
+    if (!free.empty()) {
+      Eigen::MatrixXd Mf(M.rows(), static_cast<Eigen::Index>(free.size()));
+      for (std::size_t f = 0; f < free.size(); ++f) Mf.col(static_cast<Eigen::Index>(f)) = M.col(free[f]);
+      target_free = least_squares(Mf, rhs);
+    }
+    // Longest step towards the free optimum that stays feasible.
+    double step = 1.0;
+    Eigen::Index blocking = -1;
+    for (std::size_t f = 0; f < free.size(); ++f) {
+      const Eigen::Index j = free[f];
+      const double goal = target_free[static_cast<Eigen::Index>(f)];
+      if (std::abs(goal) <= c[j]) continue;
+      const double bound = std::copysign(c[j], goal);
+      const double s = (bound - x[j]) / (goal - x[j]);
+      if (s < step) {
+        step = s;
+        blocking = j;
+      }
+    }
+    for (std::size_t f = 0; f < free.size(); ++f) {
+      const Eigen::Index j = free[f];
+      x[j] += step * (target_free[static_cast<Eigen::Index>(f)] - x[j]);
+    }
+    if (blocking >= 0) {
+      at(blocking) = x[blocking] > 0 ? 1 : -1;
+      continue;
+    }
+    // Free coils optimal: a bound coil may leave its bound if the objective decreases that way.
+    const Eigen::VectorXd gradient = M.transpose() * (M * x - t);
+    Eigen::Index release = -1;
+    double most_negative = -1e-13 * scale * M.norm();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (at(j) == 0) continue;
+      const double multiplier = -at(j) * gradient[j];
+      if (multiplier < most_negative) {
+        most_negative = multiplier;
+        release = j;
+      }
+    }
+    if (release < 0) break;
+    at(release) = 0;
+  }
+  return x;
+}
+
 }  // namespace
 
 CurrentSolution solve_currents(const Eigen::MatrixXd& M, const Eigen::VectorXd& target, const Eigen::VectorXd& weights,
@@ -39,41 +111,14 @@ CurrentSolution solve_currents(const Eigen::MatrixXd& M, const Eigen::VectorXd& 
         }
       }
     } else {
-      // Active set: fix the worst offender at its limit, re-solve the free coils for what is left; at most n rounds.
-      std::vector<bool> fixed(static_cast<std::size_t>(n), false);
-      Eigen::VectorXd i = out.currents;
-      for (Eigen::Index round = 0; round < n; ++round) {
-        Eigen::Index worst = -1;
-        double worst_ratio = 1.0;
-        for (Eigen::Index j = 0; j < n; ++j) {
-          if (fixed[static_cast<std::size_t>(j)]) continue;
-          const double ratio = std::abs(i[j]) / max_current[j];
-          if (ratio > worst_ratio) {
-            worst_ratio = ratio;
-            worst = j;
-          }
-        }
-        if (worst < 0) break;
-        fixed[static_cast<std::size_t>(worst)] = true;
-        i[worst] = std::copysign(max_current[worst], i[worst]);
-        std::vector<Eigen::Index> free;
-        Eigen::VectorXd rhs = Wt;
-        for (Eigen::Index j = 0; j < n; ++j) {
-          if (fixed[static_cast<std::size_t>(j)]) {
-            rhs -= WM.col(j) * i[j];
-          } else {
-            free.push_back(j);
-          }
-        }
-        if (free.empty()) break;
-        Eigen::MatrixXd Mf(rows, static_cast<Eigen::Index>(free.size()));
-        for (std::size_t f = 0; f < free.size(); ++f) Mf.col(static_cast<Eigen::Index>(f)) = WM.col(free[f]);
-        const Eigen::VectorXd sol = least_squares(Mf, rhs);
-        for (std::size_t f = 0; f < free.size(); ++f) i[free[f]] = sol[static_cast<Eigen::Index>(f)];
-      }
-      out.currents = i;
+      double factor = 1.0;
       for (Eigen::Index j = 0; j < n; ++j) {
-        if (fixed[static_cast<std::size_t>(j)]) out.saturated.push_back(static_cast<int>(j));
+        const double c = std::abs(out.currents[j]);
+        if (c > max_current[j]) factor = std::min(factor, max_current[j] / c);
+      }
+      out.currents = bounded_least_squares(WM, Wt, max_current, factor * out.currents);
+      for (Eigen::Index j = 0; j < n; ++j) {
+        if (std::abs(out.currents[j]) >= max_current[j] * (1.0 - 1e-12)) out.saturated.push_back(static_cast<int>(j));
       }
     }
   }

@@ -11,8 +11,8 @@
 namespace mcrsim {
 
 // What to do when a coil would exceed its limit. `scale`: shrink all currents by one factor (the field keeps its
-// direction, loses magnitude). `clip`: hold the offending coils at their limits and re-solve the rest (the
-// least-squares best field the limits allow, direction not guaranteed).
+// direction, loses magnitude). `clip`: the least-squares best field the limits allow (a bounded least-squares
+// solve; some coils end at their limits, the direction may change).
 enum class SaturationPolicy { scale, clip };
 
 struct CurrentSolution {

@@ -9,7 +9,7 @@ namespace mcrsim {
 double bulirsch_cel(double kc, double p, double a, double b) {
   if (kc == 0.0) return std::numeric_limits<double>::quiet_NaN();
   // The AGM iteration converges quadratically, so stopping at sqrt(eps) leaves full double precision.
-  constexpr double tolerance = 1.5e-8;
+  constexpr double tolerance = 1e-10;
   double k = std::abs(kc);
   double pp = p;
   double cc = a;

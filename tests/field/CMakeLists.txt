@@ -1,0 +1,3 @@
+mcrsim_add_test(test_field
+  SOURCES test_mpem.cpp test_coils.cpp test_currents.cpp test_emns.cpp
+  DEPS mcrsim_field)
