@@ -62,6 +62,15 @@ TEST(TipSeries, TipCsvDirectionIsLocalXOfTheNormalisedQuaternion) {
   EXPECT_NEAR(planar_pose(series.format, series.samples.row(0)).angle, std::numbers::pi / 2 - theta, 1e-6);
 }
 
+TEST(TipSeries, QuaternionSignFlipsAreUndoneSoBinMeansKeepTheRotation) {
+  // The second row is the same rotation with the opposite sign; after reading, the mean of the two
+  // rows must still be that rotation (a raw mean would be the zero quaternion).
+  const TipSeries s = parse_tip_series("t,x,y,z,qx,qy,qz,qw\n0,0,0,0,0,0,0.6,0.8\n0.1,0,0,0,0,0,-0.6,-0.8\n", "tip.csv");
+  const Eigen::RowVectorXd mean = 0.5 * (s.samples.row(0) + s.samples.row(1));
+  EXPECT_EQ(mean(tip_column::qz), 0.6);
+  EXPECT_EQ(mean(tip_column::qw), 0.8);
+}
+
 TEST(TipSeries, MalformedNumberNamesLineAndColumn) {
   const std::string message = error_of("t,x,y,ang\n0,0,0,0\n0.04,abc,0,0\n");
   EXPECT_THAT(message, HasSubstr("tip.csv"));

@@ -99,10 +99,14 @@ TipSeries parse_tip_series(std::string_view text, const std::string& source) {
   }
   if (series.format != TipSeriesFormat::tracked) {
     for (Eigen::Index r = 0; r < series.samples.rows(); ++r) {
-      if (series.samples.row(r).segment(tip_column::qx, 4).norm() < 1e-12) {
+      auto q = series.samples.row(r).segment(tip_column::qx, 4);
+      if (q.norm() < 1e-12) {
         throw InputError(source, "line " + std::to_string(csv.lines[static_cast<std::size_t>(r)]),
                          "expected a non-zero orientation quaternion");
       }
+      // q and -q are the same rotation, but a bin averages components: keep each sample in the
+      // hemisphere of the one before so that a sign flip cannot cancel a bin's mean.
+      if (r > 0 && q.dot(series.samples.row(r - 1).segment(tip_column::qx, 4)) < 0.0) q = -q;
     }
   }
   return series;
