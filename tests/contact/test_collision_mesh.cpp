@@ -303,5 +303,18 @@ TEST(Proximity, SharedPhantomCandidatesAgreeWithBruteForceDistances) {
   EXPECT_GT(with_contacts, 5);
 }
 
+TEST(ContactFrame, IsOrthonormalRightHandedWithT1AlongTheRod) {
+  const Eigen::Vector3d n = Eigen::Vector3d(0.2, -0.3, 0.9).normalized();
+  const Eigen::Vector3d axis(1.0, 0.5, 0.1);
+  const Eigen::Matrix3d f = contact_frame(n, axis);
+  EXPECT_TRUE((f * f.transpose()).isIdentity(1e-14));
+  EXPECT_NEAR(f.determinant(), 1.0, 1e-14);
+  EXPECT_TRUE(Eigen::Vector3d(f.row(0)).isApprox(n, 1e-15));
+  EXPECT_NEAR(Eigen::Vector3d(f.row(1)).dot(axis - axis.dot(n) * n), (axis - axis.dot(n) * n).norm(), 1e-14);
+  const Eigen::Matrix3d along = contact_frame(Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ());
+  EXPECT_TRUE((along * along.transpose()).isIdentity(1e-14));
+  EXPECT_NEAR(along.determinant(), 1.0, 1e-14);
+}
+
 }  // namespace
 }  // namespace mcrsim

@@ -55,6 +55,23 @@ TrianglePoint closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::V
   return {a + ab * (vb * denom) + ac * (vc * denom), MeshFeature::face, 0};
 }
 
+Eigen::Matrix3d contact_frame(const Eigen::Vector3d& normal, const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d n = normal.normalized();
+  Eigen::Vector3d t1 = axis - axis.dot(n) * n;
+  if (t1.norm() <= 1e-6 * axis.norm() || !(t1.norm() > 0.0)) {
+    // Any perpendicular: cross with the coordinate axis least aligned with n.
+    int least = 0;
+    n.cwiseAbs().minCoeff(&least);
+    t1 = n.cross(Eigen::Vector3d::Unit(least));
+  }
+  t1.normalize();
+  Eigen::Matrix3d frame;
+  frame.row(0) = n;
+  frame.row(1) = t1;
+  frame.row(2) = n.cross(t1);
+  return frame;
+}
+
 CollisionMesh::CollisionMesh(TriangleMesh mesh) : mesh_(std::move(mesh)) {
   const std::size_t nt = mesh_.triangles.size(), nv = mesh_.vertices.size();
   face_normals_.resize(nt);

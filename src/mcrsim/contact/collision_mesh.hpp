@@ -67,6 +67,11 @@ struct TrianglePoint {
 TrianglePoint closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                         const Eigen::Vector3d& c);
 
+// The contact frame as rows [normal; t1; t2], right-handed. t1 is `axis` (the rod's direction)
+// projected onto the tangent plane, so that sliding along the rod is t1; when the axis is (nearly)
+// along the normal any perpendicular is used.
+Eigen::Matrix3d contact_frame(const Eigen::Vector3d& normal, const Eigen::Vector3d& axis);
+
 class CollisionMesh {
  public:
   // The mesh should be merged and free of degenerate triangles (load_mesh/place_mesh do that).
