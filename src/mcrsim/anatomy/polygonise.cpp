@@ -1,0 +1,129 @@
+// The only translation unit that includes OpenVDB: its headers are heavy.
+#include "mcrsim/anatomy/polygonise.hpp"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/SignedFloodFill.h>
+#include <openvdb/tools/VolumeToMesh.h>
+
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+
+namespace mcrsim::anatomy {
+namespace {
+
+// Half width of the sampled band, in voxels: volumeToMesh needs the sign change and one voxel of
+// values on each side; three is OpenVDB's usual narrow band.
+constexpr double kBandVoxels = 3.0;
+constexpr int kBlock = 8;  // voxels per block edge, one OpenVDB leaf node
+
+void initialise_openvdb() {
+  static std::once_flag once;
+  std::call_once(once, [] { openvdb::initialize(); });
+}
+
+int floor_to_block(double index) {
+  return static_cast<int>(std::floor(index / kBlock)) * kBlock;
+}
+
+}  // namespace
+
+TriangleMesh polygonise(const Implicit& shape, const PolygoniseOptions& options) {
+  const double h = options.voxel_size;
+  if (!(h > 0.0)) throw std::invalid_argument("polygonise: voxel size must be positive");
+  const Eigen::AlignedBox3d bounds = shape.bounds();
+  if (bounds.isEmpty()) throw std::invalid_argument("polygonise: the shape is empty");
+  initialise_openvdb();
+
+  // 1. A level-set grid whose voxel (i, j, k) sits at (i, j, k) * h in metres.
+  const double band = kBandVoxels * h;
+  auto grid = openvdb::FloatGrid::create(static_cast<float>(band));
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
+  grid->setGridClass(openvdb::GRID_LEVEL_SET);
+  auto accessor = grid->getAccessor();
+
+  // 2. Sample the narrow band |value| < band, block by block. A block whose centre lies farther from
+  //    the wall than its half diagonal plus the band holds no band voxel (value has gradient <= 1; the
+  //    factor 1.5 allows for the slowly varying tube radius).
+  std::array<int, 3> lo{}, hi{};
+  for (int a = 0; a < 3; ++a) {
+    lo[static_cast<std::size_t>(a)] = floor_to_block((bounds.min()[a] - 2.0 * band) / h);
+    hi[static_cast<std::size_t>(a)] = floor_to_block((bounds.max()[a] + 2.0 * band) / h) + kBlock;
+  }
+  const auto tiny = static_cast<float>(1e-4 * h);
+  const double half_diagonal = std::sqrt(3.0) * 0.5 * kBlock * h;
+  for (int bi = lo[0]; bi < hi[0]; bi += kBlock) {
+    for (int bj = lo[1]; bj < hi[1]; bj += kBlock) {
+      for (int bk = lo[2]; bk < hi[2]; bk += kBlock) {
+        const Eigen::Vector3d centre = (Eigen::Vector3d(bi, bj, bk) + Eigen::Vector3d::Constant(0.5 * (kBlock - 1))) * h;
+        if (std::abs(shape.value(centre)) > 1.5 * half_diagonal + band) continue;
+        for (int i = bi; i < bi + kBlock; ++i) {
+          for (int j = bj; j < bj + kBlock; ++j) {
+            for (int k = bk; k < bk + kBlock; ++k) {
+              float d = static_cast<float>(shape.value(Eigen::Vector3d(i, j, k) * h));
+              if (!(std::abs(d) < band)) continue;
+              // A value of exactly zero puts the wall on a voxel, where the mesher would emit coincident
+              // vertices (zero-area triangles); moving it by 1e-4 voxel avoids that.
+              if (std::abs(d) < tiny) d = tiny;
+              accessor.setValue(openvdb::Coord(i, j, k), d);
+            }
+          }
+        }
+      }
+    }
+  }
+  if (grid->activeVoxelCount() == 0) throw std::invalid_argument("polygonise: the shape has no wall in its bounds");
+
+  // 3. Inside (negative) regions away from the band get the negative background, so that the mesher
+  //    sees the right side everywhere.
+  openvdb::tools::signedFloodFill(grid->tree(), /*threaded=*/false);
+
+  // 4. Extract the zero level set. Without adaptive merging (which moves curved walls by up to a voxel
+  //    and slants the side walls of thin plates) the mesher returns quads only.
+  std::vector<openvdb::Vec3s> points;
+  std::vector<openvdb::Vec3I> triangles;
+  std::vector<openvdb::Vec4I> quads;
+  openvdb::tools::volumeToMesh(*grid, points, triangles, quads, 0.0, 0.0, true);
+
+  // 5. Triangles as volumeToMesh winds them, counter-clockwise seen from the negative side (the free
+  //    space); quads split along the shorter diagonal.
+  TriangleMesh mesh;
+  mesh.vertices.reserve(points.size());
+  for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
+  const auto add = [&mesh](openvdb::Index a, openvdb::Index b, openvdb::Index c) {
+    if (a == b || b == c || c == a) return;  // a collapsed quad corner
+    mesh.triangles.emplace_back(static_cast<int>(a), static_cast<int>(b), static_cast<int>(c));
+  };
+  mesh.triangles.reserve(triangles.size() + 2 * quads.size());
+  for (const auto& t : triangles) add(t[0], t[1], t[2]);
+  for (const auto& q : quads) {
+    const double d02 = (mesh.vertices[q[0]] - mesh.vertices[q[2]]).squaredNorm();
+    const double d13 = (mesh.vertices[q[1]] - mesh.vertices[q[3]]).squaredNorm();
+    if (d02 <= d13) {
+      add(q[0], q[1], q[2]);
+      add(q[0], q[2], q[3]);
+    } else {
+      add(q[0], q[1], q[3]);
+      add(q[1], q[2], q[3]);
+    }
+  }
+
+  // 6. Drop vertices that no triangle uses.
+  std::vector<int> remap(mesh.vertices.size(), -1);
+  std::vector<Eigen::Vector3d> used;
+  used.reserve(mesh.vertices.size());
+  for (auto& t : mesh.triangles) {
+    for (int c = 0; c < 3; ++c) {
+      int& v = t[c];
+      if (remap[static_cast<std::size_t>(v)] < 0) {
+        remap[static_cast<std::size_t>(v)] = static_cast<int>(used.size());
+        used.push_back(mesh.vertices[static_cast<std::size_t>(v)]);
+      }
+      v = remap[static_cast<std::size_t>(v)];
+    }
+  }
+  mesh.vertices = std::move(used);
+  return mesh;
+}
+
+}  // namespace mcrsim::anatomy
