@@ -54,7 +54,7 @@ TEST(CosseratElement, GradientMatchesEnergyDifferences) {
   std::mt19937 rng(7);
   for (double bend : {1e-6, 0.1, 0.8, 2.0}) {
     ElementCase c = random_element(rng, bend);
-    const ElementForces f = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, false);
+    const ElementForces f = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, Tangent::none);
     const double scale = f.gradient_a.cwiseAbs().maxCoeff() + f.gradient_b.cwiseAbs().maxCoeff();
     for (int node = 0; node < 2; ++node) {
       for (int k = 0; k < 6; ++k) {
@@ -62,8 +62,8 @@ TEST(CosseratElement, GradientMatchesEnergyDifferences) {
         ElementCase p = c, m = c;
         perturb(node == 0 ? p.xa : p.xb, node == 0 ? p.qa : p.qb, k, eps);
         perturb(node == 0 ? m.xa : m.xb, node == 0 ? m.qa : m.qb, k, -eps);
-        const double fd = (cosserat_element(p.xa, p.qa, p.xb, p.qb, c.props, false).energy -
-                           cosserat_element(m.xa, m.qa, m.xb, m.qb, c.props, false).energy) /
+        const double fd = (cosserat_element(p.xa, p.qa, p.xb, p.qb, c.props, Tangent::none).energy -
+                           cosserat_element(m.xa, m.qa, m.xb, m.qb, c.props, Tangent::none).energy) /
                           (2 * eps);
         const double analytic = node == 0 ? f.gradient_a[k] : f.gradient_b[k];
         EXPECT_NEAR(analytic, fd, 1e-6 * scale) << "bend " << bend << " node " << node << " dof " << k;
@@ -81,7 +81,7 @@ TEST_P(CosseratTangent, MatchesGradientDifferences) {
     ElementCase c = random_element(rng, bend);
     if (GetParam() == 1) c.props.stretch_shear_stiffness.setZero();
     if (GetParam() == 2) c.props.bend_twist_stiffness.setZero();
-    const ElementForces f = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, true);
+    const ElementForces f = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, Tangent::full);
     Eigen::Matrix<double, 12, 12> T;
     T << f.tangent_aa, f.tangent_ab, f.tangent_ba, f.tangent_bb;
     Eigen::Matrix<double, 12, 12> fd;
@@ -91,8 +91,8 @@ TEST_P(CosseratTangent, MatchesGradientDifferences) {
         ElementCase p = c, m = c;
         perturb(node == 0 ? p.xa : p.xb, node == 0 ? p.qa : p.qb, k, eps);
         perturb(node == 0 ? m.xa : m.xb, node == 0 ? m.qa : m.qb, k, -eps);
-        const ElementForces fp = cosserat_element(p.xa, p.qa, p.xb, p.qb, c.props, false);
-        const ElementForces fm = cosserat_element(m.xa, m.qa, m.xb, m.qb, c.props, false);
+        const ElementForces fp = cosserat_element(p.xa, p.qa, p.xb, p.qb, c.props, Tangent::none);
+        const ElementForces fm = cosserat_element(m.xa, m.qa, m.xb, m.qb, c.props, Tangent::none);
         Eigen::Matrix<double, 12, 1> gp, gm;
         gp << fp.gradient_a, fp.gradient_b;
         gm << fm.gradient_a, fm.gradient_b;
@@ -118,7 +118,7 @@ TEST(CosseratElement, RigidMotionCarriesNoEnergy) {
   ElementCase c = random_element(rng, 0.0);
   c.qb = c.qa;
   c.xb = c.xa + c.qa * Vector3d(c.props.rest_length, 0, 0);
-  const ElementForces f = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, false);
+  const ElementForces f = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, Tangent::none);
   EXPECT_NEAR(f.energy, 0.0, 1e-20);
   EXPECT_LT(f.gradient_a.norm() + f.gradient_b.norm(), 1e-9);
 }

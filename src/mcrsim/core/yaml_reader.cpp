@@ -80,6 +80,16 @@ void YamlReader::fail(std::string_view key, const std::string& expected) const {
   throw InputError(file_, key.empty() ? path_ : key_path(key), expected);
 }
 
+void YamlReader::fail_missing(std::string_view key, const std::string& expected) const {
+  // A missing key is often a misspelt one: point at the present key that is closest to it.
+  std::vector<std::string> present;
+  for (const auto& entry : node_) present.push_back(entry.first.as<std::string>());
+  std::string hint;
+  const std::string near = closest_match(key, present);
+  if (!near.empty() && near != key) hint = "; found the unknown key '" + near + "' (did you mean '" + std::string(key) + "'?)";
+  fail(key, "missing required key (expected " + expected + ")" + hint);
+}
+
 YAML::Node YamlReader::get(std::string_view key) const {
   known_->insert(std::string(key));
   return node_[std::string(key)];
@@ -104,7 +114,7 @@ double YamlReader::to_number(const YAML::Node& n, std::string_view key) const {
 
 double YamlReader::number(std::string_view key) const {
   const YAML::Node n = get(key);
-  if (!n.IsDefined() || n.IsNull()) fail(key, "missing required key (expected a number)");
+  if (!n.IsDefined() || n.IsNull()) fail_missing(key, "a number");
   return to_number(n, key);
 }
 
@@ -161,7 +171,7 @@ bool YamlReader::boolean(std::string_view key, bool fallback) const {
 
 std::string YamlReader::string(std::string_view key) const {
   const YAML::Node n = get(key);
-  if (!n.IsDefined() || n.IsNull()) fail(key, "missing required key (expected a text value)");
+  if (!n.IsDefined() || n.IsNull()) fail_missing(key, "a text value");
   if (!n.IsScalar()) fail(key, "expected a text value, got " + describe(n));
   return n.Scalar();
 }
@@ -183,7 +193,7 @@ std::string YamlReader::choice(std::string_view key, const std::vector<std::stri
 
 std::vector<double> YamlReader::numbers(std::string_view key) const {
   const YAML::Node n = get(key);
-  if (!n.IsDefined() || n.IsNull()) fail(key, "missing required key (expected a list of numbers)");
+  if (!n.IsDefined() || n.IsNull()) fail_missing(key, "a list of numbers");
   if (!n.IsSequence()) fail(key, "expected a list of numbers, got " + describe(n));
   std::vector<double> out;
   for (std::size_t i = 0; i < n.size(); ++i) {
@@ -227,7 +237,7 @@ Pose YamlReader::pose(std::string_view key) const {
 
 YamlReader YamlReader::map(std::string_view key) const {
   auto m = optional_map(key);
-  if (!m) fail(key, "missing required section (expected a map)");
+  if (!m) fail_missing(key, "a map");
   return *m;
 }
 

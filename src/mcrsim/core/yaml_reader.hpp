@@ -67,6 +67,7 @@ class YamlReader {
   void finish() const;
 
   [[noreturn]] void fail(std::string_view key, const std::string& expected) const;
+  [[noreturn]] void fail_missing(std::string_view key, const std::string& expected) const;
 
  private:
   YAML::Node get(std::string_view key) const;  // records the key as known

@@ -67,7 +67,7 @@ void BackwardEulerStepper::static_forces(const RodState& state, const MagneticFi
   for (int e = 0; e + 1 < n; ++e) {
     const auto a = static_cast<std::size_t>(e);
     const ElementForces ef = cosserat_element(state.position[a], state.orientation[a], state.position[a + 1],
-                                              state.orientation[a + 1], rod_.elements[a], stiffness != nullptr);
+                                              state.orientation[a + 1], rod_.elements[a], stiffness ? Tangent::full : Tangent::none);
     force[a] -= ef.gradient_a;
     force[a + 1] -= ef.gradient_b;
     if (stiffness) add_element(*stiffness, e, ef);
@@ -93,18 +93,21 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
   for (int e = 0; e + 1 < n; ++e) {
     const auto a = static_cast<std::size_t>(e);
     const ElementForces ef = cosserat_element(trial.position[a], trial.orientation[a], trial.position[a + 1],
-                                              trial.orientation[a + 1], rod_.elements[a], true);
+                                              trial.orientation[a + 1], rod_.elements[a], Tangent::full);
     residual[a] += ef.gradient_a;
     residual[a + 1] += ef.gradient_b;
     add_element(matrix, e, ef);
   }
-  // Stiffness-proportional damping uses the elastic tangent at the step's first iterate, frozen for the step,
-  // so that its derivative is exact and it vanishes for rigid motions.
-  if (store_damping) {
-    for (int i = 0; i < n; ++i) {
-      damping_.diag(i) = matrix.diag(i);
-      damping_.lower(i) = matrix.lower(i);
-      damping_.upper(i) = matrix.upper(i);
+  // Stiffness-proportional damping is viscous damping of the strain rates: the material stiffness B^T C B at
+  // the step's first iterate, frozen for the step. It is positive semi-definite (it never feeds energy in, even
+  // where the geometric stiffness is indefinite), its derivative is exact, and it vanishes for rigid motions.
+  if (store_damping && settings_.rayleigh_stiffness > 0.0) {
+    damping_.set_zero();
+    for (int e = 0; e + 1 < n; ++e) {
+      const auto a = static_cast<std::size_t>(e);
+      add_element(damping_, e,
+                  cosserat_element(trial.position[a], trial.orientation[a], trial.position[a + 1],
+                                   trial.orientation[a + 1], rod_.elements[a], Tangent::material));
     }
   }
 
@@ -173,20 +176,18 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
 
 bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double dt, const MagneticField& field,
                                   const StepLoads& loads, StepStats& stats) {
-  // Predictor: constant velocity; prescribed nodes at their targets.
+  // Newton starts from the previous state (a constant-velocity predictor overshoots when a stiff rod whips);
+  // prescribed nodes start at their targets.
   const std::size_t n = state.position.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    state.position[i] = start.position[i] + dt * start.velocity[i];
-    state.orientation[i] = (start.orientation[i] * so3::exp(dt * start.angular_velocity[i])).normalized();
-  }
+  state.position = start.position;
+  state.orientation = start.orientation;
   for (const PrescribedNode& p : loads.prescribed) {
     state.position[static_cast<std::size_t>(p.node)] = p.position;
     state.orientation[static_cast<std::size_t>(p.node)] = p.orientation;
   }
 
-  // Newton increment at the current iterate: assemble, factorise, solve.
-  auto newton_increment = [&](const RodState& at, bool first) {
-    assemble(start, at, dt, field, loads, first, residual_, matrix_);
+  // Newton increment from the assembled residual_ and matrix_: factorise, solve.
+  auto newton_increment = [&]() {
     if (!matrix_.factor()) return std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < n; ++i) increment_[i] = -residual_[i];
     matrix_.solve(increment_);
@@ -194,7 +195,8 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
     return std::isfinite(norm) ? norm : std::numeric_limits<double>::infinity();
   };
 
-  double norm = newton_increment(state, true);
+  assemble(start, state, dt, field, loads, true, residual_, matrix_);
+  double norm = newton_increment();
   RodState trial = state;
   for (int iteration = 0; iteration < settings_.max_iterations; ++iteration) {
     ++stats.iterations;
@@ -221,9 +223,12 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
       scale *= 0.5;
       if (scale < 1.0 / 1024.0) return false;
     }
+    // The trial point's assembly is the next iterate's.
     state.position.swap(trial.position);
     state.orientation.swap(trial.orientation);
-    norm = newton_increment(state, false);
+    std::swap(residual_, trial_residual_);
+    std::swap(matrix_, trial_matrix_);
+    norm = newton_increment();
   }
   return false;
 }
@@ -269,7 +274,7 @@ RodEnergy BackwardEulerStepper::energy(const RodState& state, const MagneticFiel
   RodEnergy e;
   for (std::size_t a = 0; a + 1 < state.position.size(); ++a) {
     e.elastic += cosserat_element(state.position[a], state.orientation[a], state.position[a + 1],
-                                  state.orientation[a + 1], rod_.elements[a], false)
+                                  state.orientation[a + 1], rod_.elements[a], Tangent::none)
                      .energy;
   }
   for (std::size_t i = 0; i < state.position.size(); ++i) {

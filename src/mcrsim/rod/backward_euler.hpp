@@ -15,7 +15,7 @@
 namespace mcrsim {
 
 struct StepperSettings {
-  double newton_tolerance = 1e-7;  // on the Newton increment: |dx| / element length and |d theta| (rad)
+  double newton_tolerance = 1e-6;  // on the Newton increment: |dx| / element length and |d theta| (rad)
   int max_iterations = 25;
   int max_halvings = 5;            // a failed step retries down to dt / 2^max_halvings
   double rayleigh_mass = 0.0;      // 1/s: damping force -rayleigh_mass * M * v

@@ -9,7 +9,7 @@ using Eigen::Vector3d;
 using so3::hat;
 
 ElementForces cosserat_element(const Vector3d& xa, const Eigen::Quaterniond& qa, const Vector3d& xb,
-                               const Eigen::Quaterniond& qb, const ElementProperties& element, bool with_tangent) {
+                               const Eigen::Quaterniond& qb, const ElementProperties& element, Tangent tangent) {
   ElementForces out;
   const double L = element.rest_length;
   const Matrix3d Ra = qa.toRotationMatrix();
@@ -42,7 +42,8 @@ ElementForces cosserat_element(const Vector3d& xa, const Eigen::Quaterniond& qa,
   out.gradient_b.head<3>() = P * n;
   out.gradient_a.tail<3>() += -0.5 * L * wa.cross(n);
   out.gradient_b.tail<3>() += -0.5 * L * wb.cross(n);
-  if (!with_tangent) return out;
+  if (tangent == Tangent::none) return out;
+  const bool geometric = tangent == Tangent::full;
 
   // 3. Tangent of the bending part: D = d(J^{-T} K psi / L)/d psi, then the chain rule through
   //    d psi / d delta_b = J_r^{-1}, d psi / d delta_a = -J_l^{-1}.
@@ -55,8 +56,9 @@ ElementForces cosserat_element(const Vector3d& xa, const Eigen::Quaterniond& qa,
                       psi.squaredNorm() * KlM - 2.0 * moment * psi.transpose();
   const Matrix3d common = KlM + coef.dc_over_theta * w * psi.transpose() + coef.c * dw;
   const Matrix3d d_cross = -hat(moment) + h * KlM;  // d(psi x m)/d psi
-  const Matrix3d Dr = common - 0.5 * d_cross;
-  const Matrix3d Dl = common + 0.5 * d_cross;
+  // Material part: the moment's change through psi only, J^{-T} (K/L) J^{-1}.
+  const Matrix3d Dr = geometric ? Matrix3d(common - 0.5 * d_cross) : Matrix3d(Jr_inv.transpose() * KlM);
+  const Matrix3d Dl = geometric ? Matrix3d(common + 0.5 * d_cross) : Matrix3d(Jl_inv.transpose() * KlM);
 
   out.tangent_aa.setZero();
   out.tangent_ab.setZero();
@@ -68,22 +70,37 @@ ElementForces cosserat_element(const Vector3d& xa, const Eigen::Quaterniond& qa,
   out.tangent_bb.bottomRightCorner<3, 3>() = Dr * Jr_inv;
 
   // 4. Tangent of the stretch-shear part: material part L B^T C B plus the geometric part at fixed n.
-  Eigen::Matrix<double, 3, 12> B;  // d gamma / d(x_a, delta_a, x_b, delta_b)
-  B.block<3, 3>(0, 0) = -P.transpose() / L;
-  B.block<3, 3>(0, 3) = 0.5 * hat(wa);
-  B.block<3, 3>(0, 6) = P.transpose() / L;
-  B.block<3, 3>(0, 9) = 0.5 * hat(wb);
-  const Eigen::Matrix<double, 12, 12> material = L * B.transpose() * Cs.asDiagonal() * B;
+  // d gamma / d(x_a, delta_a, x_b, delta_b) = [-P^T/L, hat(wa)/2, P^T/L, hat(wb)/2]; the products are written
+  // block by block so that they stay small fixed-size kernels.
+  const Matrix3d PtL = P.transpose() / L;
+  const Matrix3d Ba = 0.5 * hat(wa);
+  const Matrix3d Bb = 0.5 * hat(wb);
+  const auto C = Cs.asDiagonal();
+  const Matrix3d CP = L * (C * PtL);   // L C dgamma/dx_b
+  const Matrix3d CBa = L * (C * Ba);
+  const Matrix3d CBb = L * (C * Bb);
+  const Matrix3d xx = PtL.transpose() * CP;
+  const Matrix3d x_a = PtL.transpose() * CBa;  // (dgamma/dx_b)^T L C (dgamma/ddelta_a)
+  const Matrix3d x_b = PtL.transpose() * CBb;
+  const Matrix3d aa = Ba.transpose() * CBa;
+  const Matrix3d ab = Ba.transpose() * CBb;
+  const Matrix3d bb = Bb.transpose() * CBb;
+  auto add = [](Matrix6d& m, const Matrix3d& tl, const Matrix3d& tr, const Matrix3d& bl, const Matrix3d& br) {
+    m.topLeftCorner<3, 3>() += tl;
+    m.topRightCorner<3, 3>() += tr;
+    m.bottomLeftCorner<3, 3>() += bl;
+    m.bottomRightCorner<3, 3>() += br;
+  };
+  add(out.tangent_aa, xx, -x_a, -x_a.transpose(), aa);
+  add(out.tangent_ab, -xx, -x_b, x_a.transpose(), ab);
+  add(out.tangent_ba, -xx, x_a, -x_b.transpose(), ab.transpose());
+  add(out.tangent_bb, xx, x_b, x_b.transpose(), bb);
+  if (!geometric) return out;
   const Matrix3d nh = hat(n);
   const Matrix3d Ra_nh = 0.5 * Ra * nh;
   const Matrix3d Rb_nh = 0.5 * Rb * nh;
   const Matrix3d nh_Ra = 0.5 * nh * Ra.transpose();
   const Matrix3d nh_Rb = 0.5 * nh * Rb.transpose();
-
-  out.tangent_aa += material.block<6, 6>(0, 0);
-  out.tangent_ab += material.block<6, 6>(0, 6);
-  out.tangent_ba += material.block<6, 6>(6, 0);
-  out.tangent_bb += material.block<6, 6>(6, 6);
   // rows x_a / x_b against delta_a / delta_b
   out.tangent_aa.block<3, 3>(0, 3) += Ra_nh;
   out.tangent_ab.block<3, 3>(0, 3) += Rb_nh;

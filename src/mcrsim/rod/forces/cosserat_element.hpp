@@ -21,8 +21,13 @@ struct ElementForces {
   Matrix6d tangent_aa, tangent_ab, tangent_ba, tangent_bb;  // d gradient_i / d q_j
 };
 
-// With `with_tangent` false only energy and gradient are computed.
+enum class Tangent {
+  none,      // energy and gradient only
+  full,      // the exact tangent: material plus geometric stiffness
+  material,  // B^T C B only: symmetric positive semi-definite, zero for rigid motions (viscous damping)
+};
+
 ElementForces cosserat_element(const Eigen::Vector3d& xa, const Eigen::Quaterniond& qa, const Eigen::Vector3d& xb,
-                               const Eigen::Quaterniond& qb, const ElementProperties& element, bool with_tangent);
+                               const Eigen::Quaterniond& qb, const ElementProperties& element, Tangent tangent);
 
 }  // namespace mcrsim

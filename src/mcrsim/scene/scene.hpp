@@ -1,0 +1,57 @@
+#pragma once
+// A scene file (YAML, SI units) read into plain data, every key checked: see PRODUCT.md's scene contract.
+#include <Eigen/Core>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mcrsim/core/yaml_reader.hpp"
+#include "mcrsim/field/magnetic_field.hpp"
+#include "mcrsim/rod/backward_euler.hpp"
+#include "mcrsim/rod/instrument.hpp"
+
+namespace mcrsim {
+
+struct ContactSpec {
+  double friction = 0.01;
+  double distance = 0.0;        // m: contact acts when the gap falls below this (0: at the outer radius)
+  double alarm_distance = 2e-3; // m: candidates are collected within this gap
+};
+
+struct EnvironmentMesh {
+  std::filesystem::path mesh;  // resolved against the scene's folder
+  double scale = 1.0;          // to metres
+  Pose pose;
+  bool flip_normals = false;
+};
+
+struct InstrumentSpec {
+  Pose base;                        // entry point; local +x = insertion direction
+  std::optional<double> insertion;  // inserted length at t = 0 (none: whole length, no advancer)
+  std::vector<SegmentSpec> segments;
+  std::vector<MagnetSpec> magnets;
+  double total_length() const;
+};
+
+struct Scene {
+  std::string name;
+  std::filesystem::path file;
+  double time_step = 0.02;
+  std::optional<double> duration;  // s; absent: the inputs' last time, else 10 s
+  Eigen::Vector3d initial_field = Eigen::Vector3d::Zero();  // desired field at t = 0, T
+  ContactSpec contact;
+  InstrumentSpec instrument;
+  StepperSettings solver;  // tolerances, damping and gravity
+  std::vector<EnvironmentMesh> environment;
+  std::optional<std::filesystem::path> inputs;
+  int shape_every = 10;  // steps between recorded shapes
+  std::shared_ptr<Emns> emns;
+};
+
+// Reads and checks a scene file; errors name the file, the key and what was expected.
+Scene load_scene(const std::filesystem::path& path);
+Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir);
+
+}  // namespace mcrsim

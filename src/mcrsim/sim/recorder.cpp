@@ -1,0 +1,87 @@
+#include "mcrsim/sim/recorder.hpp"
+
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+#include "mcrsim/core/error.hpp"
+
+namespace mcrsim {
+
+namespace {
+std::ofstream open(const std::filesystem::path& path) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path.string(), "", "cannot write the file (is the output folder writable?)");
+  return out;
+}
+}  // namespace
+
+RunRecorder::RunRecorder(const std::filesystem::path& directory, int shape_every)
+    : directory_(directory), shape_every_(shape_every) {
+  std::error_code ec;
+  std::filesystem::create_directories(directory, ec);
+  if (ec) throw InputError(directory.string(), "", "cannot create the output folder: " + ec.message());
+  tip_ = open(directory / "tip.csv");
+  shapes_ = open(directory / "shapes.csv");
+  field_ = open(directory / "inputs_applied.csv");
+  tip_ << "t,x,y,z,qx,qy,qz,qw\n";
+  shapes_ << "step,t,node,x,y,z,qx,qy,qz,qw\n";
+  field_ << "t,bx,by,bz,insertion_speed\n";
+}
+
+void RunRecorder::write_shape(const Simulation& sim) {
+  const RodState& s = sim.state();
+  for (int i = 0; i < s.nodes(); ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    const Eigen::Vector3d& p = s.position[u];
+    const Eigen::Quaterniond& q = s.orientation[u];
+    shapes_ << fmt::format("{},{:.6f},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", sim.totals().steps,
+                           sim.time(), i, p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
+  }
+}
+
+void RunRecorder::record(const Simulation& sim) {
+  const RodState& s = sim.state();
+  const Eigen::Vector3d& p = s.position.back();
+  const Eigen::Quaterniond& q = s.orientation.back();
+  tip_ << fmt::format("{:.6f},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}\n", sim.time(), p.x(), p.y(),
+                      p.z(), q.x(), q.y(), q.z(), q.w());
+  const InputSample& c = sim.command();
+  field_ << fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g}\n", sim.time(), c.field.x(), c.field.y(), c.field.z(),
+                        c.insertion_speed);
+  if (sim.totals().steps % shape_every_ == 0) write_shape(sim);
+}
+
+void RunRecorder::finish(const Simulation& sim, double wall_time, const std::string& error) {
+  if (sim.totals().steps % shape_every_ != 0) write_shape(sim);  // the final shape is always recorded
+  tip_.flush();
+  shapes_.flush();
+  field_.flush();
+  const RodState& s = sim.state();
+  const Eigen::Vector3d tip = s.position.back();
+  const Eigen::Vector3d direction = s.orientation.back() * Eigen::Vector3d::UnitX();
+  const RodEnergy energy = sim.energy();
+  const auto steps = sim.totals().steps;
+  nlohmann::ordered_json j;
+  j["scene"] = sim.scene().name;
+  j["status"] = error.empty() ? "finished" : "failed";
+  if (!error.empty()) j["error"] = error;
+  j["steps"] = steps;
+  j["simulated_time"] = sim.time();
+  j["time_step"] = sim.time_step();
+  j["wall_time"] = wall_time;
+  j["steps_per_second"] = wall_time > 0.0 ? static_cast<double>(steps) / wall_time : 0.0;
+  j["real_time_factor"] = wall_time > 0.0 ? sim.time() / wall_time : 0.0;
+  j["final_tip"] = {{"position", {tip.x(), tip.y(), tip.z()}}, {"direction", {direction.x(), direction.y(), direction.z()}}};
+  j["max_contact_force"] = max_contact_force_;
+  j["nodes"] = sim.rod().nodes();
+  j["newton_iterations_per_step"] = steps > 0 ? static_cast<double>(sim.totals().newton_iterations) / static_cast<double>(steps) : 0.0;
+  j["retried_substeps"] = sim.totals().substeps;
+  j["final_energy"] = {{"elastic", energy.elastic}, {"kinetic", energy.kinetic}, {"magnetic", energy.magnetic}, {"gravity", energy.gravity}};
+  j["emns"] = sim.emns().describe();
+  j["field_workspace_warnings"] = sim.emns().workspace_warnings();
+  std::ofstream out = open(directory_ / "summary.json");
+  out << j.dump(2) << "\n";
+}
+
+}  // namespace mcrsim

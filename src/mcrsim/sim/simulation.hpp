@@ -1,0 +1,51 @@
+#pragma once
+// The time-step loop of the paper's Fig. 4: inputs -> currents -> field at each magnet -> magnetic wrenches
+// -> implicit free motion -> (collision detection -> constraint solve -> corrected state) -> outputs.
+#include <memory>
+
+#include "mcrsim/rod/backward_euler.hpp"
+#include "mcrsim/rod/instrument.hpp"
+#include "mcrsim/rod/rod_state.hpp"
+#include "mcrsim/scene/scene.hpp"
+#include "mcrsim/sim/inputs.hpp"
+
+namespace mcrsim {
+
+struct SimulationTotals {
+  long steps = 0;
+  long newton_iterations = 0;
+  long substeps = 0;  // steps beyond one per time step, from retries with smaller steps
+};
+
+class Simulation {
+ public:
+  Simulation(const Scene& scene, InputSchedule inputs);
+
+  // Advances one time step; throws SimulationError when the step cannot be solved or the state diverges.
+  void step();
+
+  double time() const { return time_; }
+  double time_step() const { return scene_.time_step; }
+  const Scene& scene() const { return scene_; }
+  const Rod& rod() const { return rod_; }
+  const RodState& state() const { return state_; }
+  const Emns& emns() const { return *scene_.emns; }
+  const InputSample& command() const { return command_; }
+  const SimulationTotals& totals() const { return totals_; }
+  RodEnergy energy() const { return stepper_->energy(state_, *scene_.emns); }
+  // World position of the most distal magnet (the tip when there are none).
+  Eigen::Vector3d distal_magnet_position() const;
+
+ private:
+  Scene scene_;
+  InputSchedule inputs_;
+  Rod rod_;
+  RodState state_;
+  std::unique_ptr<BackwardEulerStepper> stepper_;
+  StepLoads loads_;
+  InputSample command_;
+  double time_ = 0.0;
+  SimulationTotals totals_;
+};
+
+}  // namespace mcrsim
