@@ -51,14 +51,15 @@ int run_field(const FieldOptions& o) {
     if (static_cast<int>(o.currents.size()) != model->coil_count()) {
       throw InputError("", "--currents", "expected " + std::to_string(model->coil_count()) + " currents (A)");
     }
-    emns.set_currents(Eigen::Map<const Eigen::VectorXd>(o.currents.data(), static_cast<Eigen::Index>(o.currents.size())));
+    emns.set_currents(
+        Eigen::Map<const Eigen::VectorXd>(o.currents.data(), static_cast<Eigen::Index>(o.currents.size())));
   } else if (!o.field.empty()) {
     emns.command(vec3(o.field), Eigen::Vector3d::Zero());
   } else {
     throw InputError("", "--grid", "expected --currents I0,I1,.. or --field BX,BY,BZ (T at the workspace centre)");
   }
-  const auto grid = sample_field_grid(emns, vec3(o.grid_min), vec3(o.grid_max),
-                                      {o.grid_count[0], o.grid_count[1], o.grid_count[2]});
+  const auto grid =
+      sample_field_grid(emns, vec3(o.grid_min), vec3(o.grid_max), {o.grid_count[0], o.grid_count[1], o.grid_count[2]});
   write_field_grid_csv(grid, o.out);
   std::cout << "wrote " << grid.size() << " grid points of " << model->describe() << " to " << o.out << "\n";
   return 0;

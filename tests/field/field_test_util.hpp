@@ -1,14 +1,15 @@
 #pragma once
 // Shared helpers of the field tests.
+#include <Eigen/Core>
 #include <filesystem>
 #include <functional>
 #include <string>
 
-#include <Eigen/Core>
-
 namespace mcrsim::test {
 
-inline std::string navion_file(const std::string& name) { return std::string(MCRSIM_SHARED_DIR) + "/data/navion/" + name; }
+inline std::string navion_file(const std::string& name) {
+  return std::string(MCRSIM_SHARED_DIR) + "/data/navion/" + name;
+}
 inline bool have_file(const std::string& path) { return std::filesystem::exists(path); }
 
 // Central-difference Jacobian of a vector function of a point.

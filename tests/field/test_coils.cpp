@@ -2,12 +2,11 @@
 // quadrature, and the Maxwell constraints on the gradient; the shipped three-coil system's reach.
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <random>
-
-#include <Eigen/SVD>
 
 #include "field_test_util.hpp"
 #include "mcrsim/field/coils.hpp"
@@ -78,8 +77,8 @@ TEST(Coils, SolenoidOnAxisMatchesTheClosedForm) {
   const double a = 0.04, L = 0.12, N = 300;
   const Winding w = solenoid(a, L, N);
   for (double z : {-0.3, -0.06, 0.0, 0.03, 0.2}) {
-    const double ref = mu0 * N / L / 2 *
-                       ((z + L / 2) / std::hypot(z + L / 2, a) - (z - L / 2) / std::hypot(z - L / 2, a));
+    const double ref =
+        mu0 * N / L / 2 * ((z + L / 2) / std::hypot(z + L / 2, a) - (z - L / 2) / std::hypot(z - L / 2, a));
     Eigen::Vector3d b;
     Eigen::Matrix3d G;
     winding_field(w, Eigen::Vector3d(0, 0, z), b, G);
@@ -150,7 +149,8 @@ TEST(Coils, GradientIsCurlFreeDivergenceFreeAndTheDerivativeOfTheField) {
     std::vector<Eigen::Vector3d> points;
     for (int i = 0; i < 40; ++i) points.emplace_back(d(rng), d(rng), d(rng));
     // On the axis, in the axis band and just outside it.
-    for (double f : {0.0, 3e-4, 2e-3}) points.push_back(w.center + 0.07 * w.axis + f * w.radius * w.axis.unitOrthogonal());
+    for (double f : {0.0, 3e-4, 2e-3})
+      points.push_back(w.center + 0.07 * w.axis + f * w.radius * w.axis.unitOrthogonal());
     for (const auto& p : points) {
       const Eigen::Vector3d r = p - w.center;
       const double z = r.dot(w.axis);
@@ -204,7 +204,8 @@ TEST(Coils, DefaultSystemReaches25mTInAnyDirectionAtTheCentreWithinItsLimits) {
   EXPECT_LE(worst_current, 50.0);
   std::printf("default coils: 25 mT in any direction at p0 needs at most %.2f A (limit 50 A); cond(A(p0)) = %.3f\n",
               worst_current,
-              Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues()(0) / Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues()(2));
+              Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues()(0) /
+                  Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues()(2));
 }
 
 }  // namespace

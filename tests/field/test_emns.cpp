@@ -61,9 +61,11 @@ TEST(EmnsFactory, MpemWithPoseSolvesAtTheCentreAndFieldsRotateToTheWorld) {
   const auto dir = write_dipole_calibration();
   // 90 degrees about z, then a shift: model x -> world y.
   const double s = std::sqrt(0.5);
-  auto e = emns_from("emns:\n  type: mpem\n  calibration: cal/three.yaml\n  pose: {position: [0.1, 0.2, 0.3], "
-                     "orientation: [0, 0, " + std::to_string(s) + ", " + std::to_string(s) + "]}\n  field: [0, 0.02, 0]\n",
-                     dir);
+  auto e = emns_from(
+      "emns:\n  type: mpem\n  calibration: cal/three.yaml\n  pose: {position: [0.1, 0.2, 0.3], "
+      "orientation: [0, 0, " +
+          std::to_string(s) + ", " + std::to_string(s) + "]}\n  field: [0, 0.02, 0]\n",
+      dir);
   const MpemCalibration cal = MpemCalibration::load((dir / "cal" / "three.yaml").string());
   const Eigen::Matrix3d R = Eigen::Quaterniond(s, 0, 0, s).toRotationMatrix();
   const Eigen::Vector3d t(0.1, 0.2, 0.3);
@@ -114,34 +116,38 @@ void expect_gradient_derivative(const Emns& e, const Eigen::Vector3d& p, double 
 
 TEST(EmnsFactory, GradientDerivativeOfEverySourceMatchesDifferences) {
   const auto dir = write_dipole_calibration();
-  auto mpem = emns_from("emns: {type: mpem, calibration: cal/three.yaml, pose: {orientation: [0.1, 0.2, 0.3, 0.927362]}}",
-                        dir);
+  auto mpem =
+      emns_from("emns: {type: mpem, calibration: cal/three.yaml, pose: {orientation: [0.1, 0.2, 0.3, 0.927362]}}", dir);
   mpem->command(Eigen::Vector3d(0.01, 0.02, 0.0), Eigen::Vector3d::Zero());
   expect_gradient_derivative(*mpem, Eigen::Vector3d(0.01, 0.02, -0.03), 1e-6);
   auto coils = emns_from("emns: {type: coils, system: default}");
   coils->command(Eigen::Vector3d(0.01, 0.02, 0.0), Eigen::Vector3d::Zero());
   expect_gradient_derivative(*coils, Eigen::Vector3d(0.01, 0.02, -0.03), 1e-5);
-  auto magnets = emns_from("emns: {type: permanent, magnets: [{pose: {position: [0, 0, -0.2]}, moment: 50}, "
-                           "{pose: {position: [0.1, 0, -0.2], orientation: [0, 0.7071068, 0, 0.7071068]}, "
-                           "remanence: 1.4, volume: 1e-4}]}");
+  auto magnets = emns_from(
+      "emns: {type: permanent, magnets: [{pose: {position: [0, 0, -0.2]}, moment: 50}, "
+      "{pose: {position: [0.1, 0, -0.2], orientation: [0, 0.7071068, 0, 0.7071068]}, "
+      "remanence: 1.4, volume: 1e-4}]}");
   expect_gradient_derivative(*magnets, Eigen::Vector3d(0.01, 0.02, -0.03), 1e-6);
 }
 
 TEST(EmnsFactory, PermanentMagnetsAreDipolesWithThePosedMoment) {
-  auto e = emns_from("emns: {type: permanent, magnets: [{pose: {position: [0, 0, -0.2], orientation: [0.7071068, 0, 0, "
-                     "0.7071068]}, remanence: 1.2, volume: 2e-4}]}");
+  auto e = emns_from(
+      "emns: {type: permanent, magnets: [{pose: {position: [0, 0, -0.2], orientation: [0.7071068, 0, 0, "
+      "0.7071068]}, remanence: 1.2, volume: 2e-4}]}");
   // Rotated 90 degrees about x: local z -> world -y. |m| = Br V / mu0.
   const double m = 1.2 * 2e-4 / kVacuumPermeability;
   const Eigen::Vector3d b = e->sample(Eigen::Vector3d(0, 0, 0)).b;
   // On the equator of the dipole (r perpendicular to m): b = -mu0 m / (4 pi r^3).
-  const Eigen::Vector3d ref = -kVacuumPermeability / (4 * std::numbers::pi) * m / std::pow(0.2, 3) * Eigen::Vector3d(0, -1, 0);
+  const Eigen::Vector3d ref =
+      -kVacuumPermeability / (4 * std::numbers::pi) * m / std::pow(0.2, 3) * Eigen::Vector3d(0, -1, 0);
   EXPECT_LT((b - ref).norm(), 1e-6 * ref.norm());
   EXPECT_THROW(emns_from("emns: {type: permanent, magnets: [{moment: 1, remanence: 1, volume: 1}]}"), InputError);
 }
 
 TEST(EmnsFactory, CoilsFromAListMatchTheWindingModel) {
-  auto e = emns_from("emns: {type: coils, coils: [{position: [0, 0, -0.3], axis: [0, 0, 1], radius: 0.05, length: 0.1, "
-                     "turns: 400, core_gain: 2, max_current: 20}], max_current: 10}");
+  auto e = emns_from(
+      "emns: {type: coils, coils: [{position: [0, 0, -0.3], axis: [0, 0, 1], radius: 0.05, length: 0.1, "
+      "turns: 400, core_gain: 2, max_current: 20}], max_current: 10}");
   auto* driven = dynamic_cast<CurrentDrivenEmns*>(e.get());
   ASSERT_NE(driven, nullptr);
   EXPECT_EQ(driven->settings().max_current[0], 10.0);  // the section's limit overrides the coil's

@@ -44,7 +44,9 @@ Coil_1:
 Workspace_Dimensions: [[-0.1, 0.1], [-0.1, 0.1], [-0.1, 0.1]]
 )";
 
-MpemCalibration synthetic() { return MpemCalibration::read(YamlReader::from_string(kSyntheticCalibration, "synthetic.yaml")); }
+MpemCalibration synthetic() {
+  return MpemCalibration::read(YamlReader::from_string(kSyntheticCalibration, "synthetic.yaml"));
+}
 
 // The potential written straight from the README formula with the standard library's Legendre polynomials.
 double independent_potential(const MpemSource& s, const Eigen::Vector3d& p) {
@@ -98,53 +100,63 @@ TEST(Mpem, MatchesNavionGoldenVectorsOfTheReferenceLibrary) {
   const std::string cal_path = navion_file("Navion_2_Calibration_24-02-2020.yaml");
   const std::string golden_path = navion_file("mpem_golden_public.csv");
   if (!have_file(cal_path) || !have_file(golden_path)) {
-    GTEST_SKIP() << "shared data missing: " << cal_path << " or " << golden_path << " (needs ../shared next to the repo)";
+    GTEST_SKIP() << "shared data missing: " << cal_path << " or " << golden_path
+                 << " (needs ../shared next to the repo)";
   }
-  const MpemCalibration cal = MpemCalibration::load(cal_path);
-  ASSERT_EQ(cal.coil_count(), 3);
+  const MpemCalibration dipoles = MpemCalibration::load(cal_path);
+  ASSERT_EQ(dipoles.coil_count(), 3);
+  // A zero second-order term sends every source through the general-order expansion instead of the dipole form.
+  MpemCalibration general = dipoles;
+  for (auto& coil : general.coils)
+    for (auto& s : coil.sources) s.exterior.push_back(0.0);
   const CsvTable golden = read_csv(golden_path);
-  ASSERT_EQ(golden.rows.size(), 150u);
-  double worst_A = 0, worst_G = 0, worst_BI = 0, worst_IB = 0;
-  int ops_rows = 0;
-  FieldActuation A;
-  GradientActuation G;
-  for (std::size_t r = 0; r < golden.rows.size(); ++r) {
-    const auto& row = golden.rows[r];
-    const Eigen::Vector3d p(row[golden.column("x")], row[golden.column("y")], row[golden.column("z")]);
-    actuation(cal, p, A, G);
-    Eigen::Matrix3d A_ref;
-    Eigen::Matrix<double, 5, 3> G_ref;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) A_ref(i, j) = row[golden.column(cell_name('A', i, j))];
-    for (int k = 0; k < 5; ++k)
-      for (int j = 0; j < 3; ++j) G_ref(k, j) = row[golden.column(cell_name('G', k, j))];
-    const double scale_A = A_ref.cwiseAbs().maxCoeff();
-    const double scale_G = G_ref.cwiseAbs().maxCoeff();
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) EXPECT_LE(std::abs(A(i, j) - A_ref(i, j)), 1e-12 * scale_A + 1e-15) << "point " << r;
-    for (int k = 0; k < 5; ++k)
-      for (int j = 0; j < 3; ++j) EXPECT_LE(std::abs(G(k, j) - G_ref(k, j)), 1e-12 * scale_G + 1e-15) << "point " << r;
-    worst_A = std::max(worst_A, (A - A_ref).cwiseAbs().maxCoeff() / scale_A);
-    worst_G = std::max(worst_G, (G - G_ref).cwiseAbs().maxCoeff() / scale_G);
-    EXPECT_EQ(cal.in_workspace(p), row[golden.column("in_workspace")] == 1.0) << "point " << r;
+  for (const MpemCalibration* model : {&dipoles, static_cast<const MpemCalibration*>(&general)}) {
+    const MpemCalibration& cal = *model;
+    ASSERT_EQ(golden.rows.size(), 150u);
+    double worst_A = 0, worst_G = 0, worst_BI = 0, worst_IB = 0;
+    int ops_rows = 0;
+    FieldActuation A;
+    GradientActuation G;
+    for (std::size_t r = 0; r < golden.rows.size(); ++r) {
+      const auto& row = golden.rows[r];
+      const Eigen::Vector3d p(row[golden.column("x")], row[golden.column("y")], row[golden.column("z")]);
+      actuation(cal, p, A, G);
+      Eigen::Matrix3d A_ref;
+      Eigen::Matrix<double, 5, 3> G_ref;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) A_ref(i, j) = row[golden.column(cell_name('A', i, j))];
+      for (int k = 0; k < 5; ++k)
+        for (int j = 0; j < 3; ++j) G_ref(k, j) = row[golden.column(cell_name('G', k, j))];
+      const double scale_A = A_ref.cwiseAbs().maxCoeff();
+      const double scale_G = G_ref.cwiseAbs().maxCoeff();
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          EXPECT_LE(std::abs(A(i, j) - A_ref(i, j)), 1e-12 * scale_A + 1e-15) << "point " << r;
+      for (int k = 0; k < 5; ++k)
+        for (int j = 0; j < 3; ++j)
+          EXPECT_LE(std::abs(G(k, j) - G_ref(k, j)), 1e-12 * scale_G + 1e-15) << "point " << r;
+      worst_A = std::max(worst_A, (A - A_ref).cwiseAbs().maxCoeff() / scale_A);
+      worst_G = std::max(worst_G, (G - G_ref).cwiseAbs().maxCoeff() / scale_G);
+      EXPECT_EQ(cal.in_workspace(p), row[golden.column("in_workspace")] == 1.0) << "point " << r;
 
-    if (row[golden.column("has_ops")] == 1.0) {
-      ++ops_rows;
-      const Eigen::Vector3d BI_ref(golden.value(r, golden.column("Bx_I")), golden.value(r, golden.column("By_I")),
-                                   golden.value(r, golden.column("Bz_I")));
-      const Eigen::Vector3d IB_ref(golden.value(r, golden.column("I0_B")), golden.value(r, golden.column("I1_B")),
-                                   golden.value(r, golden.column("I2_B")));
-      const Eigen::Vector3d BI = field_for_currents(cal, p, Eigen::Vector3d(1, -2, 3)).b;
-      const Eigen::VectorXd IB = currents_for_field(A, Eigen::Vector3d(0.01, 0.02, -0.005)).currents;
-      EXPECT_LE((BI - BI_ref).norm(), 1e-10 * BI_ref.norm()) << "point " << r;
-      EXPECT_LE((IB - IB_ref).norm(), 1e-10 * IB_ref.norm()) << "point " << r;
-      worst_BI = std::max(worst_BI, (BI - BI_ref).norm() / BI_ref.norm());
-      worst_IB = std::max(worst_IB, (IB - IB_ref).norm() / IB_ref.norm());
+      if (row[golden.column("has_ops")] == 1.0) {
+        ++ops_rows;
+        const Eigen::Vector3d BI_ref(golden.value(r, golden.column("Bx_I")), golden.value(r, golden.column("By_I")),
+                                     golden.value(r, golden.column("Bz_I")));
+        const Eigen::Vector3d IB_ref(golden.value(r, golden.column("I0_B")), golden.value(r, golden.column("I1_B")),
+                                     golden.value(r, golden.column("I2_B")));
+        const Eigen::Vector3d BI = field_for_currents(cal, p, Eigen::Vector3d(1, -2, 3)).b;
+        const Eigen::VectorXd IB = currents_for_field(A, Eigen::Vector3d(0.01, 0.02, -0.005)).currents;
+        EXPECT_LE((BI - BI_ref).norm(), 1e-10 * BI_ref.norm()) << "point " << r;
+        EXPECT_LE((IB - IB_ref).norm(), 1e-10 * IB_ref.norm()) << "point " << r;
+        worst_BI = std::max(worst_BI, (BI - BI_ref).norm() / BI_ref.norm());
+        worst_IB = std::max(worst_IB, (IB - IB_ref).norm() / IB_ref.norm());
+      }
     }
+    EXPECT_EQ(ops_rows, 10);
+    std::printf("Navion golden (%s): max |dA|/max|A| %.2e, max |dG|/max|G| %.2e, B_I rel %.2e, I_B rel %.2e\n",
+                model == &dipoles ? "dipole form" : "general expansion", worst_A, worst_G, worst_BI, worst_IB);
   }
-  EXPECT_EQ(ops_rows, 10);
-  std::printf("Navion golden: max |dA|/max|A| %.2e, max |dG|/max|G| %.2e, B_I rel %.2e, I_B rel %.2e\n", worst_A,
-              worst_G, worst_BI, worst_IB);
 }
 
 TEST(Mpem, FieldIsMinusTheGradientOfAnIndependentlyEvaluatedPotential) {
@@ -271,7 +283,7 @@ Field_Offset:
   Src_0: {A_Coeff: [-0.001], B_Coeff: ~, Source_Direction: [0, 1, 0], Source_Position: [0, 0, 0]}
 Workspace_Dimensions: [[-0.1, 0.1], [-0.1, 0.1], [-0.1, 0.1]]
 )",
-                                                                             "offset.yaml"));
+                                                                            "offset.yaml"));
   ASSERT_EQ(cal.coil_count(), 1);
   EXPECT_EQ(cal.coils[0].sources[0].direction, Eigen::Vector3d(0, 0, 1));
   ASSERT_EQ(cal.coils[0].sources[0].exterior.size(), 1u);  // a bare scalar is a one-element list
@@ -318,19 +330,21 @@ TEST(Mpem, MalformedCalibrationsNameFileAndKey) {
   expect_input_error(with_source("{A_Coeff: ~, B_Coeff: [1], Source_Direction: [0,0,1], Source_Position: [0,0,0], "
                                  "Source_Positon: 1}"),
                      "Coil_0.Src_0.Source_Positon", "unknown key");
-  expect_input_error(with_source("{A_Coeff: ~, B_Coeff: [1], Source_Direction: [0,0,1]}"), "Coil_0.Src_0.Source_Position",
-                     "missing");
-  expect_input_error("System_Name: S\nCoil_List: [Coil_0, Coil_1]\nCoil_0:\n  Source_List: [Src_0]\n  Src_0: "
-                     "{A_Coeff: ~, B_Coeff: [1], Source_Direction: [0,0,1], Source_Position: [0,0,0]}\n"
-                     "Workspace_Dimensions: [[-0.1, 0.1], [-0.1, 0.1], [-0.1, 0.1]]\n",
-                     "Coil_1", "missing");
+  expect_input_error(with_source("{A_Coeff: ~, B_Coeff: [1], Source_Direction: [0,0,1]}"),
+                     "Coil_0.Src_0.Source_Position", "missing");
+  expect_input_error(
+      "System_Name: S\nCoil_List: [Coil_0, Coil_1]\nCoil_0:\n  Source_List: [Src_0]\n  Src_0: "
+      "{A_Coeff: ~, B_Coeff: [1], Source_Direction: [0,0,1], Source_Position: [0,0,0]}\n"
+      "Workspace_Dimensions: [[-0.1, 0.1], [-0.1, 0.1], [-0.1, 0.1]]\n",
+      "Coil_1", "missing");
   expect_input_error(with_source("{A_Coeff: ~, B_Coeff: [1], Source_Direction: [0,0,1], Source_Position: [0,0,0]}") +
                          "Sytem_Name: x\n",
                      "Sytem_Name", "did you mean");
-  expect_input_error("System_Name: S\nCoil_List: [Coil_0]\nCoil_0:\n  Source_List: [Src_0]\n  Src_0: "
-                     "{A_Coeff: ~, B_Coeff: [1], Source_Direction: [0,0,1], Source_Position: [0,0,0]}\n"
-                     "Workspace_Dimensions: [[-0.1, 0.1], [0.1, -0.1], [-0.1, 0.1]]\n",
-                     "Workspace_Dimensions[1]", "min <= max");
+  expect_input_error(
+      "System_Name: S\nCoil_List: [Coil_0]\nCoil_0:\n  Source_List: [Src_0]\n  Src_0: "
+      "{A_Coeff: ~, B_Coeff: [1], Source_Direction: [0,0,1], Source_Position: [0,0,0]}\n"
+      "Workspace_Dimensions: [[-0.1, 0.1], [0.1, -0.1], [-0.1, 0.1]]\n",
+      "Workspace_Dimensions[1]", "min <= max");
 }
 
 }  // namespace

@@ -54,16 +54,14 @@ void actuation(const ActuationModel& model, const Eigen::Vector3d& p, FieldActua
   }
 }
 
-void gradient_per_coil(const ActuationModel& model, const Eigen::Vector3d& p,
-                       std::vector<Eigen::Matrix3d>& gradients) {
+void gradient_per_coil(const ActuationModel& model, const Eigen::Vector3d& p, std::vector<Eigen::Matrix3d>& gradients) {
   const auto n = static_cast<std::size_t>(model.coil_count());
   if (gradients.size() != n) gradients.resize(n);
   Eigen::Vector3d b;
   for (std::size_t j = 0; j < n; ++j) model.coil_field(static_cast<int>(j), p, b, gradients[j]);
 }
 
-FieldSample field_for_currents(const ActuationModel& model, const Eigen::Vector3d& p,
-                               const Eigen::VectorXd& currents) {
+FieldSample field_for_currents(const ActuationModel& model, const Eigen::Vector3d& p, const Eigen::VectorXd& currents) {
   FieldSample s;
   model.background_field(p, s.b, s.gradient);
   Eigen::Vector3d b;

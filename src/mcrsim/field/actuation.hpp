@@ -11,8 +11,9 @@
 
 namespace mcrsim {
 
-using FieldActuation = Eigen::Matrix<double, 3, Eigen::Dynamic>;     // A(p): T/A, column j = coil j
-using GradientActuation = Eigen::Matrix<double, 5, Eigen::Dynamic>;  // [dBx/dx dBx/dy dBx/dz dBy/dy dBy/dz] x n, T/(m A)
+using FieldActuation = Eigen::Matrix<double, 3, Eigen::Dynamic>;  // A(p): T/A, column j = coil j
+using GradientActuation =
+    Eigen::Matrix<double, 5, Eigen::Dynamic>;  // [dBx/dx dBx/dy dBx/dz dBy/dy dBy/dz] x n, T/(m A)
 using PackedGradient = Eigen::Matrix<double, 5, 1>;
 
 class ActuationModel {

@@ -26,7 +26,8 @@ std::vector<CalibrationMeasurement> read_measurements_csv(const std::string& pat
   while (table.has_column(indexed("i", current_columns.size()))) {
     current_columns.push_back(table.column(indexed("i", current_columns.size())));
   }
-  if (current_columns.empty()) throw InputError(path, "line 1", "expected current columns i0, i1, .. (A) in the header");
+  if (current_columns.empty())
+    throw InputError(path, "line 1", "expected current columns i0, i1, .. (A) in the header");
   const std::size_t cx = table.column("x"), cy = table.column("y"), cz = table.column("z");
   const std::size_t bx = table.column("bx"), by = table.column("by"), bz = table.column("bz");
   std::vector<CalibrationMeasurement> data;
@@ -224,12 +225,13 @@ double fit_coefficients(MpemCalibration& geometry, const std::vector<Calibration
   return rms(D * x - y);
 }
 
-CalibrationFitResult fit_calibration(const std::vector<CalibrationMeasurement>& data, const CalibrationFitOptions& options,
-                                     const MpemCalibration* initial) {
+CalibrationFitResult fit_calibration(const std::vector<CalibrationMeasurement>& data,
+                                     const CalibrationFitOptions& options, const MpemCalibration* initial) {
   if (data.empty()) throw InputError("", "measurements", "expected at least one measurement");
   const auto coils = static_cast<int>(data.front().currents.size());
   for (const auto& m : data) {
-    if (m.currents.size() != coils) throw InputError("", "measurements", "expected the same number of currents in every row");
+    if (m.currents.size() != coils)
+      throw InputError("", "measurements", "expected the same number of currents in every row");
   }
   const auto log = [&](const std::string& line) {
     if (options.log) options.log(line);

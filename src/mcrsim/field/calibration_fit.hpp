@@ -3,11 +3,10 @@
 // source positions and directions the field is linear in the expansion coefficients (linear least squares); the
 // positions and directions are then refined by nonlinear least squares (Ceres, variable projection: the
 // coefficients are re-solved exactly for every geometry the solver tries).
+#include <Eigen/Core>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "mcrsim/field/mpem.hpp"
 
@@ -24,8 +23,8 @@ std::vector<CalibrationMeasurement> read_measurements_csv(const std::string& pat
 
 struct CalibrationFitOptions {
   int sources_per_coil = 1;
-  int exterior_order = 3;        // B_Coeff length of every source
-  bool refine_geometry = true;   // nonlinear refinement of positions and directions
+  int exterior_order = 3;       // B_Coeff length of every source
+  bool refine_geometry = true;  // nonlinear refinement of positions and directions
   int max_iterations = 200;
   std::string system_name = "Fitted";
   // Progress lines (library code never prints); may be empty.
@@ -45,7 +44,7 @@ double fit_coefficients(MpemCalibration& geometry, const std::vector<Calibration
 
 // Full fit. Without `initial` the sources start as dipoles placed by a coarse search on shells around the
 // measured volume; with it, its geometry is the start (its coefficient counts are replaced by the options').
-CalibrationFitResult fit_calibration(const std::vector<CalibrationMeasurement>& data, const CalibrationFitOptions& options,
-                                     const MpemCalibration* initial = nullptr);
+CalibrationFitResult fit_calibration(const std::vector<CalibrationMeasurement>& data,
+                                     const CalibrationFitOptions& options, const MpemCalibration* initial = nullptr);
 
 }  // namespace mcrsim

@@ -71,9 +71,10 @@ Cylindrical loop_cylindrical(double a, double rho, double z) {
   const Dual beta2 = s + 2.0 * a * r;
   const Dual beta = sqrt(beta2);
   const Dual m = 4.0 * a * r / beta2;  // k^2
-  const double k = std::sqrt(m.v);
-  const double K = std::comp_ellint_1(k);
-  const double E = std::comp_ellint_2(k);
+  // The complementary modulus is alpha / beta exactly, which keeps full precision near the wire (k -> 1).
+  const double kc = std::sqrt(alpha2.v) / beta.v;
+  const double K = bulirsch_cel(kc, 1.0, 1.0, 1.0);
+  const double E = bulirsch_cel(kc, 1.0, 1.0, kc * kc);
   const Dual Kd = chain(m, K, (E - (1.0 - m.v) * K) / (2.0 * m.v * (1.0 - m.v)));
   const Dual Ed = chain(m, E, (E - K) / (2.0 * m.v));
   const double C = mu0 / std::numbers::pi;
@@ -104,10 +105,14 @@ Cylindrical sheet_cylindrical(double a, double h, double rho, double z) {
       const double s = x * x + a * a;
       const double rs = std::sqrt(s);
       switch (order) {
-        case 0: return x / rs;
-        case 1: return a * a / (s * rs);
-        case 2: return -3.0 * a * a * x / (s * s * rs);
-        default: return 3.0 * a * a * (4.0 * x * x - a * a) / (s * s * s * rs);
+        case 0:
+          return x / rs;
+        case 1:
+          return a * a / (s * rs);
+        case 2:
+          return -3.0 * a * a * x / (s * s * rs);
+        default:
+          return 3.0 * a * a * (4.0 * x * x - a * a) / (s * s * s * rs);
       }
     };
     const double c = 0.5 * mu0;
@@ -191,8 +196,8 @@ CoilSystem::CoilSystem(std::string name, std::vector<Winding> coils, Eigen::Vect
       workspace_(workspace),
       center_(center) {
   if (max_current_.size() != static_cast<Eigen::Index>(coils_.size())) {
-    max_current_ = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(coils_.size()),
-                                             std::numeric_limits<double>::infinity());
+    max_current_ =
+        Eigen::VectorXd::Constant(static_cast<Eigen::Index>(coils_.size()), std::numeric_limits<double>::infinity());
   }
 }
 
@@ -224,7 +229,8 @@ CoilSystem CoilSystem::read(const YamlReader& reader) {
   }
   WorkspaceBox box;
   if (reader.has("workspace")) box = read_workspace_box(reader, "workspace");
-  const Eigen::VectorXd max_current = Eigen::Map<const Eigen::VectorXd>(limits.data(), static_cast<Eigen::Index>(limits.size()));
+  const Eigen::VectorXd max_current =
+      Eigen::Map<const Eigen::VectorXd>(limits.data(), static_cast<Eigen::Index>(limits.size()));
   return CoilSystem("coils", std::move(coils), max_current, box);
 }
 

@@ -47,7 +47,8 @@ bool CsvTable::has_column(const std::string& name) const {
 
 double CsvTable::value(std::size_t row, std::size_t col) const {
   const double v = rows[row][col];
-  if (std::isnan(v)) throw InputError(file, where(lines[row], col, header[col]), "expected a number, got an empty cell");
+  if (std::isnan(v))
+    throw InputError(file, where(lines[row], col, header[col]), "expected a number, got an empty cell");
   return v;
 }
 

@@ -68,12 +68,14 @@ void CurrentDrivenEmns::command(const Eigen::Vector3d& b_desired, const Eigen::V
 
 void CurrentDrivenEmns::set_currents(const Eigen::VectorXd& currents) {
   currents_ = Eigen::VectorXd::Zero(model_->coil_count());
-  currents_.head(std::min(currents_.size(), currents.size())) = currents.head(std::min(currents_.size(), currents.size()));
+  currents_.head(std::min(currents_.size(), currents.size())) =
+      currents.head(std::min(currents_.size(), currents.size()));
 }
 
 std::string CurrentDrivenEmns::describe() const {
   std::string text = model_->describe();
-  text += settings_.control == ControlPoint::center ? ", currents solved at the centre" : ", currents solved at the magnet";
+  text +=
+      settings_.control == ControlPoint::center ? ", currents solved at the centre" : ", currents solved at the magnet";
   if (settings_.max_current.size() > 0) {
     char buffer[64];
     std::snprintf(buffer, sizeof buffer, ", limit %.3g A", settings_.max_current.maxCoeff());

@@ -16,10 +16,10 @@ namespace mcrsim {
 enum class ControlPoint { center, magnet };
 
 struct EmnsSettings {
-  Pose pose;                                  // model (eMNS) frame in the world
+  Pose pose;  // model (eMNS) frame in the world
   ControlPoint control = ControlPoint::center;
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  // world; the control point for ControlPoint::center
-  Eigen::VectorXd max_current;                // A per coil; empty = unlimited
+  Eigen::VectorXd max_current;                       // A per coil; empty = unlimited
   SaturationPolicy saturation = SaturationPolicy::scale;
 };
 

@@ -130,8 +130,8 @@ CurrentSolution solve_currents(const Eigen::MatrixXd& M, const Eigen::VectorXd& 
   return out;
 }
 
-CurrentSolution currents_for_field(const FieldActuation& A, const Eigen::Vector3d& b, const Eigen::VectorXd& max_current,
-                                   SaturationPolicy policy) {
+CurrentSolution currents_for_field(const FieldActuation& A, const Eigen::Vector3d& b,
+                                   const Eigen::VectorXd& max_current, SaturationPolicy policy) {
   return solve_currents(A, b, Eigen::VectorXd(), max_current, policy);
 }
 

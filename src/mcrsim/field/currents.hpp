@@ -16,11 +16,11 @@ namespace mcrsim {
 enum class SaturationPolicy { scale, clip };
 
 struct CurrentSolution {
-  Eigen::VectorXd currents;       // A
-  std::vector<int> saturated;     // coils at their limit
-  Eigen::VectorXd achieved;       // M i: the field (and gradient) these currents give
-  double field_error = 0.0;       // |b_achieved - b_desired|, T (unweighted, field rows only)
-  double gradient_error = 0.0;    // |g_achieved - g_desired|, T/m (packed rows; 0 without a gradient target)
+  Eigen::VectorXd currents;     // A
+  std::vector<int> saturated;   // coils at their limit
+  Eigen::VectorXd achieved;     // M i: the field (and gradient) these currents give
+  double field_error = 0.0;     // |b_achieved - b_desired|, T (unweighted, field rows only)
+  double gradient_error = 0.0;  // |g_achieved - g_desired|, T/m (packed rows; 0 without a gradient target)
   bool is_saturated() const { return !saturated.empty(); }
 };
 

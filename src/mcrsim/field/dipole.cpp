@@ -14,6 +14,8 @@ void dipole_field(const Eigen::Vector3d& c, const Eigen::Vector3d& r, Eigen::Vec
   // G_ij = 3 [(c_j r_i + c_i r_j + (c.r) d_ij) / rho^5 - 5 (c.r) r_i r_j / rho^7]
   gradient = 3.0 * inv5 * (r * c.transpose() + c * r.transpose() + cr * Eigen::Matrix3d::Identity()) -
              15.0 * cr * inv7 * (r * r.transpose());
+  // Symmetric in exact arithmetic; contracted multiply-adds can round the two triangles differently.
+  gradient = 0.5 * (gradient + gradient.transpose()).eval();
   if (gradient_derivative == nullptr) return;
   // d_k G_ij = 3 [(c_j d_ik + c_i d_jk + c_k d_ij) / rho^5
   //             - 5 ((c_j r_i + c_i r_j + (c.r) d_ij) r_k + c_k r_i r_j + (c.r)(d_ik r_j + r_i d_jk)) / rho^7

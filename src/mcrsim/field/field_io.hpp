@@ -1,9 +1,8 @@
 #pragma once
 // CSV files of the field commands: evaluation points in, actuation matrices or a sampled field out.
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "mcrsim/field/actuation.hpp"
 #include "mcrsim/field/field_grid.hpp"

@@ -26,7 +26,7 @@ namespace {
 struct Legendre {
   double u;
   int n = 1;
-  double p = 0, dp = 1, ddp = 0;              // degree n
+  double p = 0, dp = 1, ddp = 0;                 // degree n
   double p_prev = 1, dp_prev = 0, ddp_prev = 0;  // degree n - 1
   explicit Legendre(double cosine) : u(cosine), p(cosine) {}
   void next() {
@@ -58,8 +58,8 @@ double mpem_potential(const MpemSource& source, const Eigen::Vector3d& p) {
   Legendre leg(r.dot(source.direction) / rho);
   const std::size_t order = std::max(source.interior.size(), source.exterior.size());
   double phi = 0.0;
-  double rho_n = rho;                      // rho^n
-  double rho_ext = 1.0 / (rho * rho);      // rho^-(n+1)
+  double rho_n = rho;                  // rho^n
+  double rho_ext = 1.0 / (rho * rho);  // rho^-(n+1)
   for (std::size_t k = 0; k < order; ++k) {
     if (k < source.interior.size()) phi += source.interior[k] * rho_n * leg.p;
     if (k < source.exterior.size()) phi += source.exterior[k] * rho_ext * leg.p;
@@ -75,13 +75,18 @@ void mpem_field(const MpemSource& source, const Eigen::Vector3d& p, Eigen::Vecto
   // combinations of r^ and w = (z - u r^) / rho (../shared/data/navion/README.md). Sum the scalar coefficients over
   // all terms first, then assemble the vectors once.
   const Eigen::Vector3d r = offset_from_source(source, p);
+  if (source.interior.empty() && source.exterior.size() == 1) {
+    // b_1 rho^-2 P_1(u) alone is a point dipole (all of Navion): the closed form is several times cheaper.
+    dipole_field(source.exterior[0] * source.direction, r, b, gradient);
+    return;
+  }
   const double rho = r.norm();
   const Eigen::Vector3d rh = r / rho;
   const Eigen::Vector3d& z = source.direction;
   const double u = rh.dot(z);
   const Eigen::Vector3d w = (z - u * rh) / rho;
 
-  double alpha = 0, beta = 0;      // grad phi = alpha r^ + beta z
+  double alpha = 0, beta = 0;       // grad phi = alpha r^ + beta z
   double alpha_r = 0, alpha_w = 0;  // grad alpha = alpha_r r^ + alpha_w w
   double beta_r = 0, beta_w = 0;    // grad beta  = beta_r r^ + beta_w w
 
@@ -98,8 +103,8 @@ void mpem_field(const MpemSource& source, const Eigen::Vector3d& p, Eigen::Vecto
 
   Legendre leg(u);
   const std::size_t order = std::max(source.interior.size(), source.exterior.size());
-  double rho_n = rho;                   // rho^n
-  double rho_ext = 1.0 / (rho * rho);   // rho^-(n+1)
+  double rho_n = rho;                  // rho^n
+  double rho_ext = 1.0 / (rho * rho);  // rho^-(n+1)
   for (std::size_t k = 0; k < order; ++k) {
     const double n = static_cast<double>(k + 1);
     if (k < source.interior.size() && source.interior[k] != 0.0) {
@@ -238,7 +243,8 @@ WorkspaceBox read_workspace_box(const YamlReader& reader, const std::string& key
   for (std::size_t i = 0; i < 3; ++i) {
     const std::string item = key + "[" + std::to_string(i) + "]";
     const YAML::Node pair = ws[i];
-    if (!pair.IsSequence() || pair.size() != 2 || !pair[0].IsScalar() || !pair[1].IsScalar()) reader.fail(item, expected);
+    if (!pair.IsSequence() || pair.size() != 2 || !pair[0].IsScalar() || !pair[1].IsScalar())
+      reader.fail(item, expected);
     double lo = 0, hi = 0;
     try {
       lo = pair[0].as<double>();
@@ -297,9 +303,15 @@ void emit_coil(YAML::Emitter& out, const MpemCoil& coil) {
   for (const auto& s : coil.sources) {
     out << YAML::Key << s.name << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "A_Coeff" << YAML::Value;
-    if (s.interior.empty()) out << YAML::Null; else emit_numbers(out, s.interior);
+    if (s.interior.empty())
+      out << YAML::Null;
+    else
+      emit_numbers(out, s.interior);
     out << YAML::Key << "B_Coeff" << YAML::Value;
-    if (s.exterior.empty()) out << YAML::Null; else emit_numbers(out, s.exterior);
+    if (s.exterior.empty())
+      out << YAML::Null;
+    else
+      emit_numbers(out, s.exterior);
     out << YAML::Key << "Source_Direction" << YAML::Value;
     emit_numbers(out, {s.direction.x(), s.direction.y(), s.direction.z()});
     out << YAML::Key << "Source_Position" << YAML::Value;

@@ -16,10 +16,10 @@ namespace mcrsim {
 
 struct MpemSource {
   std::string name;
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();        // m
-  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();      // unit
-  std::vector<double> interior;  // a_1, a_2, ... (A_Coeff), T m^(1-n)/A
-  std::vector<double> exterior;  // b_1, b_2, ... (B_Coeff), T m^(n+2)/A
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();    // m
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();  // unit
+  std::vector<double> interior;                          // a_1, a_2, ... (A_Coeff), T m^(1-n)/A
+  std::vector<double> exterior;                          // b_1, b_2, ... (B_Coeff), T m^(n+2)/A
 };
 
 struct MpemCoil {

@@ -13,7 +13,8 @@ std::vector<PermanentMagnet> PermanentMagnetSystem::read(const YamlReader& reade
     double moment = 0.0;
     if (m.has("moment")) {
       moment = m.number("moment", Range{-1e6, 1e6, "a dipole moment in A m^2 along the magnet's local z"});
-      if (m.has("remanence") || m.has("volume")) m.fail("moment", "expected either moment or remanence and volume, not both");
+      if (m.has("remanence") || m.has("volume"))
+        m.fail("moment", "expected either moment or remanence and volume, not both");
     } else {
       const double remanence = m.number("remanence", Range{-3.0, 3.0, "a remanence in T, -3 .. 3"});
       const double volume = m.number("volume", Range{1e-15, 10.0, "a magnet volume in m^3 > 0"});
