@@ -89,9 +89,9 @@ void run_proximity(benchmark::State& state, const CollisionMesh* mesh, const std
 void BM_ProximityPlanarPhantom(benchmark::State& state) {
   const CollisionMesh* mesh = phantom();
   if (mesh == nullptr) return state.SkipWithError("shared mesh flat_model_circles.stl not found");
-  // The paper's entry (-40, 10, 2) mm heading +x, a 0.9 mm wire (Table I size) in mid-plane with a
-  // gentle wave, 2 mm segments; probes every 1 mm, alarm 1 mm: the top and bottom plates and the
-  // obstacles it passes are all within reach.
+  // The reference scene's entry (-40, 10, 2) mm heading +x, a 0.9 mm wire in mid-plane with a
+  // gentle wave, 2 mm segments; probes every 1 mm, alarm 1 mm. The mesh is the obstacles' walls
+  // (the plane is kept by the scene), so the candidates are the obstacles the rod passes.
   std::vector<Eigen::Vector3d> nodes;
   for (int i = 0; i <= 65; ++i)
     nodes.emplace_back(-0.040 + 0.002 * i, 0.010 + 0.004 * std::sin(0.15 * i), 0.002);

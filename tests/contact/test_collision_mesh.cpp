@@ -149,6 +149,25 @@ TEST(ClosestPoint, SharedMeshesMatchBruteForce) {
   }
 }
 
+// data/meshes/README.md: the aorta's normals face out of the lumen as stored and are flipped; the
+// access point (-75, -1, -20) mm heading (1, 0, 1)/sqrt 2 lies in an iliac artery. The planar
+// phantom's entry (-40, 10, 2) mm lies in free space as stored.
+TEST(ClosestPoint, SharedMeshesPutTheReferenceEntryPointsInFreeSpace) {
+  const auto aorta_file = test::shared_mesh("J2-Naviworks.stl");
+  const auto phantom_file = test::shared_mesh("flat_model_circles.stl");
+  if (!std::filesystem::exists(aorta_file)) GTEST_SKIP() << "shared mesh not found: " << aorta_file;
+  if (!std::filesystem::exists(phantom_file)) GTEST_SKIP() << "shared mesh not found: " << phantom_file;
+  MeshPlacement placement;
+  placement.scale = 1e-3;
+  placement.flip_normals = true;
+  const CollisionMesh aorta(load_mesh(aorta_file, placement).mesh);
+  const Eigen::Vector3d entry(-0.075, -0.001, -0.020), heading = Eigen::Vector3d(1, 0, 1).normalized();
+  for (double s : {0.0, 0.01, 0.02}) EXPECT_GT(aorta.closest_point(entry + s * heading).signed_distance, 0.002) << s;
+  placement.flip_normals = false;
+  const CollisionMesh phantom(load_mesh(phantom_file, placement).mesh);
+  EXPECT_GT(phantom.closest_point(Eigen::Vector3d(-0.040, 0.010, 0.002)).signed_distance, 0.001);
+}
+
 // ---- capsule proximity ----
 
 TEST(Proximity, RodAboveAPlaneHasExactGapsAtProbesSpacedAsAsked) {

@@ -108,6 +108,7 @@ CollisionMesh::CollisionMesh(TriangleMesh mesh) : mesh_(std::move(mesh)) {
   for (const auto& [e, t] : edge_pairs) edge_normals_[static_cast<std::size_t>(e)] += face_normals_[static_cast<std::size_t>(t)];
   for (auto& n : edge_normals_) n = normalized_or(n, Eigen::Vector3d::UnitZ());
   tree_ = AabbTree(boxes);
+  triangle_boxes_ = std::move(boxes);
 }
 
 Eigen::Vector3d CollisionMesh::pseudo_normal(int triangle, MeshFeature feature, int feature_index) const {
@@ -146,18 +147,17 @@ ClosestPoint CollisionMesh::closest_point(const Eigen::Vector3d& p, double max_d
 }
 
 void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, double parameter, double radius,
-                          const ProximityOptions& options, std::vector<ContactCandidate>& out) const {
+                          const ProximityOptions& options, std::span<const int> nearby,
+                          std::vector<ContactCandidate>& out) const {
   const double front = radius + options.alarm_distance;
   const double behind = options.max_penetration < 0.0 ? radius : options.max_penetration;
   const double reach = std::max(front, behind);
   const std::size_t first_of_probe = out.size();
-  Aabb box;
-  box.grow(p);
-  box = box.inflated(reach);
-  tree_.for_each_overlapping(box, [&](int t) {
+  for (const int t : nearby) {
+    if (triangle_boxes_[static_cast<std::size_t>(t)].squared_distance(p) > reach * reach) continue;
     const TrianglePoint tp = closest_point_on_triangle(p, vertex(t, 0), vertex(t, 1), vertex(t, 2));
     const double d = (p - tp.point).norm();
-    if (d > reach) return;
+    if (d > reach) continue;
     // A point on an edge or vertex is a local minimum of the distance over the surface only if no
     // triangle around that feature comes closer; each feature is then reported once, from the
     // lowest-numbered triangle around it.
@@ -169,14 +169,16 @@ void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, double paramete
       const std::vector<int>& offsets = is_edge ? edge_triangle_offsets_ : vertex_triangle_offsets_;
       const std::vector<int>& around = is_edge ? edge_triangles_ : vertex_triangles_;
       const int begin = offsets[static_cast<std::size_t>(id)], end = offsets[static_cast<std::size_t>(id) + 1];
-      if (around[static_cast<std::size_t>(begin)] != t) return;  // the lists are sorted by triangle
-      for (int i = begin + 1; i < end; ++i)
-        if (std::sqrt(squared_distance_to_triangle(p, around[static_cast<std::size_t>(i)])) < d - tolerance) return;
+      if (around[static_cast<std::size_t>(begin)] != t) continue;  // the lists are sorted by triangle
+      bool closer_around = false;
+      for (int i = begin + 1; i < end && !closer_around; ++i)
+        closer_around = std::sqrt(squared_distance_to_triangle(p, around[static_cast<std::size_t>(i)])) < d - tolerance;
+      if (closer_around) continue;
     }
     const Eigen::Vector3d pseudo = pseudo_normal(t, tp.feature, tp.feature_index);
     const Eigen::Vector3d offset = p - tp.point;
     const bool free_side = offset.dot(pseudo) >= 0.0;
-    if (free_side ? d > front : d > behind) return;
+    if (free_side ? d > front : d > behind) continue;
     ContactCandidate c;
     c.segment = segment;
     c.parameter = parameter;
@@ -189,7 +191,7 @@ void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, double paramete
     c.triangle = t;
     c.feature = tp.feature;
     out.push_back(c);
-  });
+  }
   // Traversal order depends on the tree; sort the probe's candidates for deterministic output.
   std::sort(out.begin() + static_cast<std::ptrdiff_t>(first_of_probe), out.end(),
             [](const ContactCandidate& a, const ContactCandidate& b) { return a.triangle < b.triangle; });
@@ -200,8 +202,18 @@ void CollisionMesh::proximity(std::span<const RodSegment> segments, const Proxim
   out.clear();
   const double spacing = options.max_sample_spacing > 0.0 ? options.max_sample_spacing
                                                           : std::numeric_limits<double>::infinity();
+  // One tree query per segment gathers the triangles all its probes can reach.
+  std::vector<int> nearby;
   for (std::size_t i = 0; i < segments.size(); ++i) {
     const RodSegment& s = segments[i];
+    const double reach = std::max(s.radius + options.alarm_distance,
+                                  options.max_penetration < 0.0 ? s.radius : options.max_penetration);
+    Aabb box;
+    box.grow(s.start);
+    box.grow(s.end);
+    nearby.clear();
+    tree_.for_each_overlapping(box.inflated(reach), [&](int t) { nearby.push_back(t); });
+    if (nearby.empty()) continue;
     const double length = (s.end - s.start).norm();
     // The slack keeps a length that is a whole number of spacings from gaining a piece to rounding.
     const int pieces = std::max(1, static_cast<int>(std::ceil(length / spacing * (1.0 - 1e-12))));
@@ -209,7 +221,7 @@ void CollisionMesh::proximity(std::span<const RodSegment> segments, const Proxim
     const int last = joined ? pieces - 1 : pieces;  // a shared node is probed by the next segment
     for (int k = 0; k <= last; ++k) {
       const double u = static_cast<double>(k) / static_cast<double>(pieces);
-      probe(s.start + u * (s.end - s.start), static_cast<int>(i), u, s.radius, options, out);
+      probe(s.start + u * (s.end - s.start), static_cast<int>(i), u, s.radius, options, nearby, out);
     }
   }
 }

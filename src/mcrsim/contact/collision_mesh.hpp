@@ -100,12 +100,13 @@ class CollisionMesh {
 
  private:
   void probe(const Eigen::Vector3d& p, int segment, double parameter, double radius, const ProximityOptions& options,
-             std::vector<ContactCandidate>& out) const;
+             std::span<const int> nearby, std::vector<ContactCandidate>& out) const;
   double squared_distance_to_triangle(const Eigen::Vector3d& p, int triangle) const;
 
   TriangleMesh mesh_;
   AabbTree tree_;
   Aabb bounds_;
+  std::vector<Aabb> triangle_boxes_;
   std::vector<Eigen::Vector3d> face_normals_;
   std::vector<Eigen::Vector3d> vertex_normals_;  // angle-weighted
   std::vector<Eigen::Vector3d> edge_normals_;    // sum of the adjacent face normals, normalised

@@ -16,6 +16,7 @@ struct SlipState {
   double lambda_n = 0.0;
   Eigen::Vector2d v_t = Eigen::Vector2d::Zero();
   double f = 0.0;
+  double df = 0.0;  // d f / d theta
   bool valid = false;  // lambda_n > 0 and v_t along +direction (or zero)
 };
 
@@ -28,6 +29,10 @@ SlipState slip_state(const Eigen::Matrix3d& w, const Eigen::Vector3d& r, double 
   s.lambda_n = -r[0] / wg[0];
   s.v_t = s.lambda_n * wg.tail<2>() + r.tail<2>();
   s.f = s.v_t[0] * sn - s.v_t[1] * c;
+  const Eigen::Vector3d wdg = w * Eigen::Vector3d(0.0, mu * sn, -mu * c);
+  const double dlambda_n = -s.lambda_n * wdg[0] / wg[0];
+  const Eigen::Vector2d dv_t = dlambda_n * wg.tail<2>() + s.lambda_n * wdg.tail<2>();
+  s.df = dv_t[0] * sn + s.v_t[0] * c - dv_t[1] * c + s.v_t[1] * sn;
   s.valid = s.lambda_n >= 0.0 && s.v_t[0] * c + s.v_t[1] * sn >= -1e-12 * s.v_t.norm();
   return s;
 }
@@ -68,10 +73,8 @@ Eigen::Vector3d solve_single_contact(const Eigen::Matrix3d& w, const Eigen::Vect
   double theta = stick_t > 0.0 ? std::atan2(-stick[2], -stick[1]) : std::atan2(r[2], r[1]);
   SlipState s = slip_state(w, r, mu, theta);
   for (int it = 0; it < 30 && std::abs(s.f) > tolerance; ++it) {
-    const double h = 1e-7;
-    const double df = (slip_state(w, r, mu, theta + h).f - slip_state(w, r, mu, theta - h).f) / (2.0 * h);
-    if (!(std::abs(df) > 0.0)) break;
-    theta -= s.f / df;
+    if (!(std::abs(s.df) > 0.0)) break;
+    theta -= s.f / s.df;
     s = slip_state(w, r, mu, theta);
   }
   if (s.valid && std::abs(s.f) <= 1e3 * tolerance) return slip_impulse(mu, theta, s.lambda_n);

@@ -117,38 +117,22 @@ WallCrossing first_wall_crossing(const CollisionMesh& mesh, std::span<const Eige
     }
   };
   const std::size_t n = old_nodes.size();
-
-  // 1. Segments that already pass through a wall at the start of the step.
-  for (std::size_t i = 0; i + 1 < n; ++i) {
+  auto node_path = [&](std::size_t i, int t) {
+    const double f = segment_triangle_intersection(old_nodes[i], new_nodes[i], mesh.vertex(t, 0), mesh.vertex(t, 1),
+                                                   mesh.vertex(t, 2));
+    if (f < 0.0) return;
+    // A node is reported as the end of the segment before it (parameter 1), except node 0.
+    const int segment = n == 1 ? -1 : (i == 0 ? 0 : static_cast<int>(i) - 1);
+    record(f, segment, i == 0 ? 0.0 : 1.0, old_nodes[i] + f * (new_nodes[i] - old_nodes[i]), t);
+  };
+  if (n == 1) {
     Aabb box;
-    box.grow(old_nodes[i]);
-    box.grow(old_nodes[i + 1]);
-    mesh.tree().for_each_overlapping(box, [&](int t) {
-      const double s = segment_triangle_intersection(old_nodes[i], old_nodes[i + 1], mesh.vertex(t, 0),
-                                                     mesh.vertex(t, 1), mesh.vertex(t, 2));
-      if (s >= 0.0) record(0.0, static_cast<int>(i), s, old_nodes[i] + s * (old_nodes[i + 1] - old_nodes[i]), t);
-    });
-  }
-  if (best.crossed) return best;
-
-  // 2. Each node's straight path against the triangles (vertex-face).
-  for (std::size_t i = 0; i < n; ++i) {
-    Aabb box;
-    box.grow(old_nodes[i]);
-    box.grow(new_nodes[i]);
-    mesh.tree().for_each_overlapping(box, [&](int t) {
-      const double f = segment_triangle_intersection(old_nodes[i], new_nodes[i], mesh.vertex(t, 0), mesh.vertex(t, 1),
-                                                     mesh.vertex(t, 2));
-      if (f < 0.0) return;
-      // A node is reported as the end of the segment before it (parameter 1), except node 0.
-      const int segment = n == 1 ? -1 : (i == 0 ? 0 : static_cast<int>(i) - 1);
-      const double parameter = i == 0 ? 0.0 : 1.0;
-      record(f, segment, parameter, old_nodes[i] + f * (new_nodes[i] - old_nodes[i]), t);
-    });
+    box.grow(old_nodes[0]);
+    box.grow(new_nodes[0]);
+    mesh.tree().for_each_overlapping(box, [&](int t) { node_path(0, t); });
+    return best;
   }
 
-  // 3. Moving segments against static triangle edges (edge-edge). Coplanarity of the moving segment
-  //    a(f) b(f) with the edge c d: ((a - c) x (b - c)) . (d - c) = 0, quadratic in f.
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const Eigen::Vector3d a0 = old_nodes[i], b0 = old_nodes[i + 1];
     const Eigen::Vector3d da = new_nodes[i] - a0, db = new_nodes[i + 1] - b0;
@@ -159,6 +143,29 @@ WallCrossing first_wall_crossing(const CollisionMesh& mesh, std::span<const Eige
     box.grow(new_nodes[i + 1]);
     const double length_scale = (box.upper - box.lower).norm() + 1e-300;
     mesh.tree().for_each_overlapping(box, [&](int t) {
+      // Every point of the moving segment is a convex combination of its four end positions: if
+      // all four lie strictly on one side of the triangle's plane, nothing can touch it.
+      const Eigen::Vector3d& normal = mesh.face_normal(t);
+      const Eigen::Vector3d v0 = mesh.vertex(t, 0);
+      const double s0 = normal.dot(a0 - v0), s1 = normal.dot(b0 - v0), s2 = normal.dot(new_nodes[i] - v0),
+                   s3 = normal.dot(new_nodes[i + 1] - v0);
+      const double margin = 1e-12 * length_scale;
+      if ((s0 > margin && s1 > margin && s2 > margin && s3 > margin) ||
+          (s0 < -margin && s1 < -margin && s2 < -margin && s3 < -margin))
+        return;
+
+      // 1. The segment already passes through the triangle at the start of the step.
+      const double s = segment_triangle_intersection(a0, b0, v0, mesh.vertex(t, 1), mesh.vertex(t, 2));
+      if (s >= 0.0) {
+        record(0.0, static_cast<int>(i), s, a0 + s * (b0 - a0), t);
+        return;
+      }
+      // 2. Node paths against the triangle (vertex-face); the last node belongs to the last segment.
+      node_path(i, t);
+      if (i + 2 == n) node_path(i + 1, t);
+
+      // 3. The moving segment against the triangle's edges (edge-edge). Coplanarity of a(f) b(f)
+      //    with the edge c d: ((a - c) x (b - c)) . (d - c) = 0, quadratic in f as the mesh is static.
       for (int k = 0; k < 3; ++k) {
         const Eigen::Vector3d c = mesh.vertex(t, k), d = mesh.vertex(t, (k + 1) % 3);
         const Eigen::Vector3d e = d - c;
@@ -174,15 +181,16 @@ WallCrossing first_wall_crossing(const CollisionMesh& mesh, std::span<const Eige
           const double f = roots[static_cast<std::size_t>(r)];
           if (best.crossed && f >= best.fraction) break;
           const Eigen::Vector3d a = a0 + f * da, b = b0 + f * db;
-          double s = 0.0, te = 0.0;
-          const double d2 = segment_segment(a, b, c, d, s, te);
+          double sa = 0.0, te = 0.0;
+          const double d2 = segment_segment(a, b, c, d, sa, te);
           if (d2 <= 1e-20 * length_scale * length_scale) {
-            record(f, static_cast<int>(i), s, a + s * (b - a), t);
+            record(f, static_cast<int>(i), sa, a + sa * (b - a), t);
             break;
           }
         }
       }
     });
+    if (best.crossed && best.fraction == 0.0) return best;
   }
   return best;
 }
