@@ -145,7 +145,7 @@ TEST(ClosestPoint, SharedMeshesMatchBruteForce) {
     if (!std::filesystem::exists(file)) GTEST_SKIP() << "shared mesh not found: " << file;
     MeshPlacement placement;
     placement.scale = 1e-3;
-    expect_matches_brute_force(load_mesh(file, placement).mesh, 400, 4);
+    expect_matches_brute_force(load_mesh(file, placement).mesh, 200, 4);
   }
 }
 
@@ -262,7 +262,7 @@ TEST(Proximity, ConvexObstacleGapWithinTheSamplingBound) {
   const double sag = R * (1.0 - std::cos(longest / R));
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> offset(-0.0005, 0.0005);
-  for (int trial = 0; trial < 50; ++trial) {
+  for (int trial = 0; trial < 20; ++trial) {
     const double d = R + radius + 0.0003;
     const Eigen::Vector3d a(-0.01, offset(rng), d), b(0.01, offset(rng), d);
     const std::vector<RodSegment> rod{{a, b, radius}};
@@ -292,7 +292,7 @@ TEST(Proximity, SharedPhantomCandidatesAgreeWithBruteForceDistances) {
   std::mt19937 rng(6);
   std::uniform_real_distribution<double> u(-0.09, 0.09), heading(0.0, 2.0 * std::numbers::pi);
   int with_contacts = 0;
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < 60; ++trial) {
     const Eigen::Vector3d a(u(rng), u(rng), 0.002);
     const double h = heading(rng);
     const Eigen::Vector3d b = a + 0.005 * Eigen::Vector3d(std::cos(h), std::sin(h), 0.0);

@@ -96,15 +96,26 @@ TEST(SweptCheck, SharedAortaAgreesWithDenseSubstepping) {
       after.push_back(before.back() + step + Eigen::Vector3d(0.003 * u(rng), 0.003 * u(rng), 0.003 * u(rng)));
     }
     const WallCrossing hit = first_wall_crossing(mesh, before, after);
-    // Reference: first substep at whose end a segment intersects a triangle, or a node path in it.
+    // Reference: first substep at whose end a segment intersects a triangle. Only triangles whose
+    // box meets the swept box can be hit (a plain loop, independent of the tree under test).
+    Aabb swept;
+    for (std::size_t i = 0; i < before.size(); ++i) {
+      swept.grow(before[i]);
+      swept.grow(after[i]);
+    }
+    std::vector<int> reachable;
+    for (std::size_t t = 0; t < mesh.mesh().triangles.size(); ++t) {
+      Aabb box;
+      for (int k = 0; k < 3; ++k) box.grow(mesh.vertex(static_cast<int>(t), k));
+      if (box.overlaps(swept)) reachable.push_back(static_cast<int>(t));
+    }
     int first = -1;
     for (int s = 0; s <= substeps && first < 0; ++s) {
       const double f = static_cast<double>(s) / substeps;
       for (std::size_t i = 0; i + 1 < before.size() && first < 0; ++i) {
         const Eigen::Vector3d a = before[i] + f * (after[i] - before[i]), b = before[i + 1] + f * (after[i + 1] - before[i + 1]);
-        for (std::size_t t = 0; t < mesh.mesh().triangles.size(); ++t)
-          if (segment_triangle_intersection(a, b, mesh.vertex(static_cast<int>(t), 0), mesh.vertex(static_cast<int>(t), 1),
-                                            mesh.vertex(static_cast<int>(t), 2)) >= 0.0) {
+        for (const int t : reachable)
+          if (segment_triangle_intersection(a, b, mesh.vertex(t, 0), mesh.vertex(t, 1), mesh.vertex(t, 2)) >= 0.0) {
             first = s;
             break;
           }
