@@ -76,7 +76,7 @@ std::string CurrentDrivenEmns::describe() const {
   std::string text = model_->describe();
   text +=
       settings_.control == ControlPoint::center ? ", currents solved at the centre" : ", currents solved at the magnet";
-  if (settings_.max_current.size() > 0) {
+  if (settings_.max_current.size() > 0 && settings_.max_current.allFinite()) {
     char buffer[64];
     std::snprintf(buffer, sizeof buffer, ", limit %.3g A", settings_.max_current.maxCoeff());
     text += buffer;

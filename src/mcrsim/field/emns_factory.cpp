@@ -41,7 +41,10 @@ std::unique_ptr<Emns> make_current_driven(const YamlReader& emns, std::shared_pt
   const Eigen::Vector3d default_center = settings.pose.position + settings.pose.orientation * model->workspace_center();
   settings.center = emns.vector3("center", default_center);
   settings.max_current = read_current_limits(emns, model->coil_count(), default_limits);
-  if (settings.max_current.size() > 0 && !settings.max_current.allFinite()) settings.max_current.resize(0);
+  // +inf marks a coil without a limit; no limit on any coil means no limits at all.
+  if (settings.max_current.size() > 0 && (settings.max_current.array() == std::numeric_limits<double>::infinity()).all()) {
+    settings.max_current.resize(0);
+  }
   settings.saturation = emns.choice("saturation", {"scale", "clip"}, "scale") == "clip" ? SaturationPolicy::clip
                                                                                         : SaturationPolicy::scale;
   return std::make_unique<CurrentDrivenEmns>(std::move(model), settings);
