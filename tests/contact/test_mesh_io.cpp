@@ -111,6 +111,24 @@ TEST(MeshCheck, NonManifoldDegenerateAndNearDuplicatesAreCountedAndSurvived) {
   EXPECT_NE(loaded.report.summary().find("1 non-manifold edges"), std::string::npos);
 }
 
+TEST(MeshIo, SeveralMeshesAppendIntoOneSurface) {
+  TempDir dir;
+  test::write_binary_stl(dir.path() / "a.stl", cube_mm());
+  test::write_obj(dir.path() / "b.obj", cube_mm());
+  MeshPlacement first;
+  first.scale = 1e-3;
+  MeshPlacement second = first;
+  second.position = Eigen::Vector3d(0.05, 0, 0);
+  TriangleMesh scene;
+  append_mesh(scene, load_mesh(dir.path() / "a.stl", first).mesh);
+  append_mesh(scene, load_mesh(dir.path() / "b.obj", second).mesh);
+  EXPECT_EQ(scene.vertices.size(), 16u);
+  EXPECT_EQ(scene.triangles.size(), 24u);
+  const MeshReport report = check_mesh(scene);
+  EXPECT_TRUE(report.closed());
+  EXPECT_NEAR(test::signed_volume(scene), 2e-6, 1e-15);
+}
+
 void expect_input_error_naming(const std::filesystem::path& file, const MeshPlacement& placement = {}) {
   try {
     load_mesh(file, placement);
