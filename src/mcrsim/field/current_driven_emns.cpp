@@ -29,11 +29,15 @@ FieldSample CurrentDrivenEmns::sample(const Eigen::Vector3d& p, bool with_gradie
     for (std::size_t k = 0; k < 3 && closed_form; ++k) local_derivative[k] += currents_[j] * coil_derivative[k];
   }
   if (!closed_form) {
-    // Steps of 10 um are far below every length scale of an eMNS (cm) and far above rounding.
-    const long before = warnings_.load(std::memory_order_relaxed);
-    s.gradient_derivative = gradient_derivative_by_differences(p, 1e-5);
-    warnings_.store(before, std::memory_order_relaxed);
-    return s;
+    // Central differences of the model's exact gradient, in the model frame so that they do not count as
+    // workspace evaluations; 10 um is far below every length scale of an eMNS (cm) and far above rounding.
+    const double h = 1e-5;
+    for (std::size_t m = 0; m < 3; ++m) {
+      const Eigen::Vector3d e = h * Eigen::Vector3d::Unit(static_cast<Eigen::Index>(m));
+      local_derivative[m] = (field_for_currents(*model_, q + e, currents_).gradient -
+                             field_for_currents(*model_, q - e, currents_).gradient) /
+                            (2.0 * h);
+    }
   }
   // p_model = R^T (p - t): d/dp_k = sum_m R(k, m) d/dq_m, and G_world = R G R^T.
   for (int k = 0; k < 3; ++k) {

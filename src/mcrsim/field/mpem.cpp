@@ -145,6 +145,8 @@ void MpemCalibration::coil_field(int coil, const Eigen::Vector3d& p, Eigen::Vect
 
 bool MpemCalibration::coil_gradient_derivative(int coil, const Eigen::Vector3d& p,
                                                std::array<Eigen::Matrix3d, 3>& gradient_derivative) const {
+  // With an Offset background the caller's sum over coils would miss the background's derivative.
+  if (!offsets.empty()) return false;
   const auto& sources = coils[static_cast<std::size_t>(coil)].sources;
   for (const auto& s : sources) {
     if (s.interior.size() > 1 || s.exterior.size() > 1) return false;

@@ -55,7 +55,8 @@ class MpemCalibration final : public ActuationModel {
 
   int coil_count() const override { return static_cast<int>(coils.size()); }
   void coil_field(int coil, const Eigen::Vector3d& p, Eigen::Vector3d& b, Eigen::Matrix3d& gradient) const override;
-  // Closed form for coils made only of dipoles (b_1) and uniform terms (a_1), as in the Navion calibration.
+  // Closed form for coils made only of dipoles (b_1) and uniform terms (a_1), as in the Navion calibration, when
+  // there is no Offset background.
   bool coil_gradient_derivative(int coil, const Eigen::Vector3d& p,
                                 std::array<Eigen::Matrix3d, 3>& gradient_derivative) const override;
   void background_field(const Eigen::Vector3d& p, Eigen::Vector3d& b, Eigen::Matrix3d& gradient) const override;
