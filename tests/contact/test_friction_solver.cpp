@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <iostream>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -226,6 +227,40 @@ TEST(FrictionSolver, WarmStartFromThePreviousStepConvergesFaster) {
   EXPECT_LT(warm.iterations, cold.iterations);
   EXPECT_LT((warm.impulse - cold.impulse).norm(), 1e-6 * cold.impulse.norm());
   std::cout << "iterations cold " << cold.iterations << ", warm " << warm.iterations << "\n";
+}
+
+// A 0.9 mm nitinol wire of 20 nodes 2 mm apart resting on a plane, backward Euler with dt = 1 ms:
+// A = M / dt^2 + K (discrete Euler-Bernoulli bending), W = A^-1 for the normal and lateral rows.
+// The contacts are strongly coupled; the solve must still converge to a Coulomb solution, in which
+// the stiff wire rests on a few of its nodes only.
+TEST(FrictionSolver, StronglyCoupledContactsAlongAStiffWireConverge) {
+  const int k = 20;
+  const double young = 50e9, diameter = 0.0009, spacing = 0.002, density = 6450, dt = 0.001;
+  const double bending = young * std::numbers::pi * std::pow(diameter, 4) / 64.0;
+  const double mass = density * std::numbers::pi * diameter * diameter / 4.0 * spacing;
+  Eigen::MatrixXd second_difference = Eigen::MatrixXd::Zero(k - 2, k);
+  for (int i = 0; i + 2 < k; ++i) second_difference.row(i).segment<3>(i) << 1.0, -2.0, 1.0;
+  const Eigen::MatrixXd a = mass / (dt * dt) * Eigen::MatrixXd::Identity(k, k) +
+                            bending / std::pow(spacing, 3) * second_difference.transpose() * second_difference;
+  const Eigen::MatrixXd compliance = a.inverse();
+  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(3 * k, 3 * k);
+  Eigen::VectorXd b(3 * k);
+  for (int i = 0; i < k; ++i) {
+    for (int j = 0; j < k; ++j) {
+      w(3 * i, 3 * j) = compliance(i, j);
+      w(3 * i + 1, 3 * j + 1) = compliance(i, j);
+    }
+    w(3 * i + 2, 3 * i + 2) = dt * dt / mass;  // axial: stiff, local
+    b.segment<3>(3 * i) << -9.81 * dt * dt * (1.0 + 0.3 * std::sin(i)), 0.2 * 9.81 * dt * dt, 0.05 * 9.81 * dt * dt;
+  }
+  const std::vector<double> mu(static_cast<std::size_t>(k), 0.1);
+  FrictionSolverOptions options;
+  options.tolerance = 1e-6;
+  options.max_iterations = 2000;
+  const FrictionSolution s = solve_coulomb_friction(w, b, mu, {}, options);
+  ASSERT_TRUE(s.converged) << "residual " << s.residual;
+  expect_coulomb(w, b, mu, s.impulse, 1e-5);
+  std::cout << "stiff wire, 20 contacts: " << s.iterations << " sweeps\n";
 }
 
 TEST(FrictionSolver, RejectsInconsistentInput) {
