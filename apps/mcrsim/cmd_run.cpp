@@ -1,7 +1,6 @@
 // mcrsim run SCENE.yaml [--inputs F.csv] [--duration S] [--out DIR] [--shape-every N] [--quiet]
 #include <unistd.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -10,9 +9,7 @@
 #include "commands.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/scene/scene.hpp"
-#include "mcrsim/sim/inputs.hpp"
-#include "mcrsim/sim/recorder.hpp"
-#include "mcrsim/sim/simulation.hpp"
+#include "mcrsim/sim/run.hpp"
 
 namespace mcrsim::app {
 namespace {
@@ -53,42 +50,22 @@ class ProgressBar {
 int run(const RunOptions& o) {
   // Every input is read and checked before anything is written.
   Scene scene = load_scene(o.scene);
-  InputSchedule inputs = InputSchedule::constant(scene.initial_field);
-  std::optional<double> inputs_end;
-  if (!o.inputs.empty() || scene.inputs) {
-    const std::filesystem::path path = o.inputs.empty() ? *scene.inputs : std::filesystem::path(o.inputs);
-    inputs = InputSchedule::load(path);
-    inputs_end = inputs.end_time();
-  }
-  const double duration = o.duration >= 0 ? o.duration : scene.duration.value_or(inputs_end.value_or(10.0));
+  const RunPlan plan = plan_run(scene, o.inputs.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.inputs),
+                                o.duration >= 0 ? std::optional<double>(o.duration) : std::nullopt);
   if (o.shape_every > 0) scene.shape_every = o.shape_every;
 
-  Simulation sim(scene, inputs);
-  RunRecorder recorder(o.out, scene.shape_every);
   ProgressBar progress(!o.quiet && isatty(STDERR_FILENO));
-  const long steps = std::lround(duration / scene.time_step);
-  const auto start = std::chrono::steady_clock::now();
-  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  recorder.record(sim);
-  try {
-    for (long k = 0; k < steps; ++k) {
-      sim.step();
-      recorder.record(sim);
-      progress.update(sim.time(), duration, sim.totals().steps, wall());
-    }
-  } catch (const SimulationError& e) {
-    progress.done();
-    recorder.finish(sim, wall(), e.what());
-    throw;
-  }
+  const RunResult result = run_scene(scene, plan.inputs, plan.duration, o.out,
+                                     [&](double t, double duration, long steps, double wall) {
+                                       progress.update(t, duration, steps, wall);
+                                     });
   progress.done();
-  recorder.finish(sim, wall(), "");
+  if (!result.finished()) throw SimulationError(result.error);
   if (!o.quiet) {
-    const Eigen::Vector3d tip = sim.state().position.back();
+    const Eigen::Vector3d& tip = result.tip_position;
     std::printf("%s: %ld steps, %.2f s simulated in %.3f s wall (%.0f steps/s); tip at [%.5f, %.5f, %.5f] m -> %s\n",
-                scene.name.c_str(), sim.totals().steps, sim.time(), wall(),
-                static_cast<double>(sim.totals().steps) / std::max(wall(), 1e-9), tip.x(), tip.y(), tip.z(),
-                o.out.c_str());
+                scene.name.c_str(), result.steps, result.simulated_time, result.wall_time, result.steps_per_second,
+                tip.x(), tip.y(), tip.z(), o.out.c_str());
   }
   return 0;
 }

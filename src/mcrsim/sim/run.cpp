@@ -1,0 +1,57 @@
+#include "mcrsim/sim/run.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "mcrsim/core/error.hpp"
+#include "mcrsim/sim/recorder.hpp"
+#include "mcrsim/sim/simulation.hpp"
+
+namespace mcrsim {
+
+RunPlan plan_run(const Scene& scene, const std::optional<std::filesystem::path>& inputs_file,
+                 std::optional<double> duration) {
+  RunPlan plan{InputSchedule::constant(scene.initial_field), 0.0};
+  std::optional<double> inputs_end;
+  if (inputs_file || scene.inputs) {
+    plan.inputs = InputSchedule::load(inputs_file ? *inputs_file : *scene.inputs);
+    inputs_end = plan.inputs.end_time();
+  }
+  plan.duration = duration ? *duration : scene.duration.value_or(inputs_end.value_or(10.0));
+  return plan;
+}
+
+RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double duration, const std::filesystem::path& out,
+                    const ProgressCallback& progress) {
+  Simulation sim(scene, inputs);
+  RunRecorder recorder(out, scene.shape_every);
+  const long steps = std::lround(duration / scene.time_step);
+  const auto start = std::chrono::steady_clock::now();
+  const auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+
+  RunResult result;
+  Eigen::Vector3d last_tip = sim.state().position.back();
+  recorder.record(sim);
+  try {
+    for (long k = 0; k < steps; ++k) {
+      sim.step();
+      recorder.record(sim);
+      const Eigen::Vector3d& tip = sim.state().position.back();
+      result.tip_path_length += (tip - last_tip).norm();
+      last_tip = tip;
+      if (progress) progress(sim.time(), duration, sim.totals().steps, wall());
+    }
+  } catch (const SimulationError& e) {
+    result.error = e.what();
+  }
+  result.wall_time = wall();
+  recorder.finish(sim, result.wall_time, result.error);
+  result.steps = sim.totals().steps;
+  result.simulated_time = sim.time();
+  result.steps_per_second = result.wall_time > 0.0 ? static_cast<double>(result.steps) / result.wall_time : 0.0;
+  result.tip_position = sim.state().position.back();
+  result.tip_direction = sim.state().orientation.back() * Eigen::Vector3d::UnitX();
+  return result;
+}
+
+}  // namespace mcrsim

@@ -1,0 +1,48 @@
+#pragma once
+// One run of a scene from t = 0 to a duration, recorded into a folder: the loop shared by `mcrsim run`
+// and every design of `mcrsim sweep`.
+#include <Eigen/Core>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "mcrsim/scene/scene.hpp"
+#include "mcrsim/sim/inputs.hpp"
+
+namespace mcrsim {
+
+// What a run is driven by: the inputs schedule and how long to simulate.
+struct RunPlan {
+  InputSchedule inputs;
+  double duration = 0.0;  // s
+};
+
+// The inputs file is `inputs_file` when given, else the scene's, else a constant field; the duration is
+// `duration` when given, else the scene's, else the inputs' last time, else 10 s.
+RunPlan plan_run(const Scene& scene, const std::optional<std::filesystem::path>& inputs_file,
+                 std::optional<double> duration);
+
+struct RunResult {
+  std::string error;  // empty when the run finished; else why it stopped (what was written is kept)
+  long steps = 0;
+  double simulated_time = 0.0;   // s
+  double wall_time = 0.0;        // s
+  double steps_per_second = 0.0;
+  Eigen::Vector3d tip_position = Eigen::Vector3d::Zero();   // m, at the end
+  Eigen::Vector3d tip_direction = Eigen::Vector3d::UnitX(); // unit tangent (local x) at the end
+  double tip_path_length = 0.0;  // m, the length of the tip's polyline over the recorded steps
+  bool finished() const { return error.empty(); }
+};
+
+// Called after every step with the simulated time, the planned duration, the steps so far and the wall time.
+using ProgressCallback = std::function<void(double t, double duration, long steps, double wall_time)>;
+
+// Simulates `scene` and records tip.csv, shapes.csv (every scene.shape_every steps), inputs_applied.csv and
+// summary.json into `out`. A SimulationError stops the run and is returned in RunResult::error; an
+// unwritable folder throws InputError. The scene's eMNS is commanded by the run: give each concurrent run
+// its own Scene.
+RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double duration, const std::filesystem::path& out,
+                    const ProgressCallback& progress = {});
+
+}  // namespace mcrsim
