@@ -4,6 +4,53 @@
 
 namespace mcrsim {
 
+bool Lu6::compute(const Matrix6d& a) {
+  lu_ = a;
+  const double scale = a.cwiseAbs().maxCoeff();
+  if (!(scale > 0.0) || !std::isfinite(scale)) return false;
+  for (int i = 0; i < 6; ++i) perm_[i] = i;
+  for (int k = 0; k < 6; ++k) {
+    int p = k;
+    for (int i = k + 1; i < 6; ++i) {
+      if (std::abs(lu_(i, k)) > std::abs(lu_(p, k))) p = i;
+    }
+    if (!(std::abs(lu_(p, k)) > 1e-14 * scale)) return false;
+    if (p != k) {
+      lu_.row(p).swap(lu_.row(k));
+      std::swap(perm_[p], perm_[k]);
+    }
+    const double inv = 1.0 / lu_(k, k);
+    for (int i = k + 1; i < 6; ++i) {
+      const double f = lu_(i, k) * inv;
+      lu_(i, k) = f;
+      for (int j = k + 1; j < 6; ++j) lu_(i, j) -= f * lu_(k, j);
+    }
+  }
+  return true;
+}
+
+void Lu6::solve_in_place(Vector6d& b) const {
+  double y[6];
+  for (int i = 0; i < 6; ++i) {
+    double v = b[perm_[i]];
+    for (int j = 0; j < i; ++j) v -= lu_(i, j) * y[j];
+    y[i] = v;
+  }
+  for (int i = 5; i >= 0; --i) {
+    double v = y[i];
+    for (int j = i + 1; j < 6; ++j) v -= lu_(i, j) * b[j];
+    b[i] = v / lu_(i, i);
+  }
+}
+
+void Lu6::solve_in_place(Matrix6d& b) const {
+  for (int c = 0; c < 6; ++c) {
+    Vector6d col = b.col(c);
+    solve_in_place(col);
+    b.col(c) = col;
+  }
+}
+
 void BlockTridiagonal::resize(int nodes) {
   const auto n = static_cast<std::size_t>(nodes);
   diag_.resize(n);
@@ -47,13 +94,11 @@ bool BlockTridiagonal::factor() {
   for (std::size_t i = 0; i < n; ++i) {
     pivot = diag_[i];
     if (i > 0) pivot.noalias() -= lower_[i] * coupling_[i - 1];
-    if (!pivot.allFinite()) return false;
-    pivots_[i].compute(pivot);
-    // A pivot whose LU has a vanishing diagonal entry relative to its size is singular.
-    const auto& lu = pivots_[i].matrixLU();
-    const double scale = pivot.cwiseAbs().maxCoeff();
-    if (!(scale > 0.0) || lu.diagonal().cwiseAbs().minCoeff() < 1e-14 * scale) return false;
-    if (i + 1 < n) coupling_[i] = pivots_[i].solve(upper_[i]);
+    if (!pivots_[i].compute(pivot)) return false;
+    if (i + 1 < n) {
+      coupling_[i] = upper_[i];
+      pivots_[i].solve_in_place(coupling_[i]);
+    }
   }
   return true;
 }
@@ -64,7 +109,8 @@ void BlockTridiagonal::solve(std::vector<Vector6d>& b) const {
   for (std::size_t i = 0; i < n; ++i) {
     rhs = b[i];
     if (i > 0) rhs.noalias() -= lower_[i] * b[i - 1];
-    b[i] = pivots_[i].solve(rhs);
+    pivots_[i].solve_in_place(rhs);
+    b[i] = rhs;
   }
   for (std::size_t i = n - 1; i-- > 0;) b[i].noalias() -= coupling_[i] * b[i + 1];
 }

@@ -11,6 +11,20 @@ namespace mcrsim {
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
+// LU with partial pivoting of one 6x6 block, written out for the fixed size: Eigen's general path for a
+// matrix right-hand side is built for large blocks and costs several times more here.
+class Lu6 {
+ public:
+  // False when a pivot is zero, not finite, or below 1e-14 of the block's largest entry.
+  bool compute(const Matrix6d& a);
+  void solve_in_place(Vector6d& b) const;
+  void solve_in_place(Matrix6d& b) const;  // column by column
+
+ private:
+  Matrix6d lu_;
+  int perm_[6] = {0, 1, 2, 3, 4, 5};
+};
+
 class BlockTridiagonal {
  public:
   void resize(int nodes);
@@ -36,7 +50,7 @@ class BlockTridiagonal {
 
  private:
   std::vector<Matrix6d> diag_, lower_, upper_;
-  std::vector<Eigen::PartialPivLU<Matrix6d>> pivots_;  // LU of the Schur-complemented diagonal blocks
+  std::vector<Lu6> pivots_;  // LU of the Schur-complemented diagonal blocks
   std::vector<Matrix6d> coupling_;                     // pivot_i^{-1} * upper_i
 };
 
