@@ -1,0 +1,182 @@
+// mcrsim identify SCENE --inputs I.csv --experiment E.csv --fit NAME,NAME [--start V,V] [--bounds LO:HI,LO:HI]
+//   [--window T0,T1] [--sim-shift S] [--resample DT] [--offset DX,DY] [--position-weight W] [--angle-weight W]
+//   [--jobs N] [--max-iterations N] [--out report.json] [--quiet]
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "mcrsim/analysis/identify.hpp"
+#include "mcrsim/analysis/tip_series.hpp"
+#include "mcrsim/core/error.hpp"
+#include "mcrsim/sim/inputs.hpp"
+
+namespace mcrsim::app {
+namespace {
+
+constexpr double kDegree = 180.0 / std::numbers::pi;
+
+struct IdentifyArgs {
+  std::string scene;
+  std::string inputs;
+  std::string experiment;
+  std::string fit;
+  std::vector<double> start;
+  std::vector<std::string> bounds;
+  std::vector<double> window;
+  double sim_shift = 0.0;
+  double resample = 0.3;
+  std::vector<double> offset;
+  double position_weight = 1.0;
+  double angle_weight = 1.0;
+  int jobs = 0;
+  int max_iterations = 50;
+  double difference_step = 1e-3;
+  std::string out;
+  bool quiet = false;
+};
+
+double parse_bound(const std::string& text, const std::string& item) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  throw InputError("command line", "--bounds", "LO:HI numbers for each fitted parameter, got '" + item + "'");
+}
+
+std::string values_text(const std::vector<double>& values) {
+  std::string s;
+  for (double v : values) s += fmt::format("{}{:.6g}", s.empty() ? "" : ", ", v);
+  return s;
+}
+
+int run_identify(const IdentifyArgs& args) {
+  using namespace mcrsim::analysis;
+  // Every input is read and checked before the first simulation.
+  const SceneSource scene = SceneSource::from_file(args.scene);
+  const Scene& prototype = scene.prototype();
+  if (args.inputs.empty() && !prototype.inputs) {
+    throw InputError(args.scene, "inputs", "an inputs file: the scene's `inputs` key or --inputs");
+  }
+  const InputSchedule inputs = InputSchedule::load(args.inputs.empty() ? *prototype.inputs : std::filesystem::path(args.inputs));
+  const TipSeries experiment = read_tip_series(args.experiment);
+
+  IdentifyOptions options;
+  const std::vector<FitParameter> parameters = parse_fit_parameters(args.fit, prototype, "--fit");
+  if (!args.start.empty() && args.start.size() != parameters.size()) {
+    throw InputError("command line", "--start",
+                     fmt::format("{} values, one per fitted parameter, got {}", parameters.size(), args.start.size()));
+  }
+  if (!args.bounds.empty() && args.bounds.size() != parameters.size()) {
+    throw InputError("command line", "--bounds",
+                     fmt::format("{} LO:HI pairs, one per fitted parameter, got {}", parameters.size(), args.bounds.size()));
+  }
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    FitSetup s;
+    s.parameter = parameters[i];
+    s.start = args.start.empty() ? parameter_value(prototype, parameters[i]) : args.start[i];
+    const Eigen::Vector2d bounds = default_bounds(parameters[i]);
+    s.lower = bounds.x();
+    s.upper = bounds.y();
+    if (!args.bounds.empty()) {
+      const std::string& item = args.bounds[i];
+      const std::size_t colon = item.find(':');
+      if (colon == std::string::npos) {
+        throw InputError("command line", "--bounds", "LO:HI for each fitted parameter, got '" + item + "'");
+      }
+      s.lower = parse_bound(item.substr(0, colon), item);
+      s.upper = parse_bound(item.substr(colon + 1), item);
+    }
+    options.parameters.push_back(s);
+  }
+  if (!args.window.empty()) options.compare.window = Eigen::Vector2d(args.window[0], args.window[1]);
+  options.compare.sim_shift = args.sim_shift;
+  options.compare.resample_period = args.resample;
+  if (!args.offset.empty()) options.compare.experiment_offset = {args.offset[0], args.offset[1]};
+  options.position_weight = args.position_weight;
+  options.angle_weight = args.angle_weight;
+  options.jobs = args.jobs;
+  options.max_iterations = args.max_iterations;
+  options.difference_step = args.difference_step;
+
+  const bool terminal = isatty(STDERR_FILENO) != 0;
+  if (!args.quiet) {
+    options.progress = [terminal](const IdentifyProgress& p) {
+      std::fprintf(stderr, "%s%3d %s  objective %.6g  %.2f mm  %.2f deg  [%s]  %ld sims  %.1f s%s", terminal ? "\r\033[K" : "",
+                   p.iteration, p.step_accepted ? "  " : "x ", p.objective, 1e3 * p.mean_position_error,
+                   kDegree * p.mean_angle_error, values_text(p.values).c_str(), p.simulations, p.wall_time,
+                   terminal ? "" : "\n");
+      std::fflush(stderr);
+    };
+  }
+
+  const IdentifyResult result = identify(scene, inputs, experiment, options);
+  if (!args.quiet && terminal) std::fprintf(stderr, "\n");
+
+  const nlohmann::json report = to_json(result);
+  if (!args.out.empty()) {
+    std::ofstream file(args.out);
+    if (!file) throw InputError(args.out, "--out", "a writable report file");
+    file << report.dump(2) << "\n";
+  }
+  if (!args.quiet) {
+    for (const FittedParameter& p : result.parameters) {
+      std::cout << fmt::format("{:<32} {:.6g}  (start {:.6g}, bounds {:.6g}:{:.6g}){}\n", p.name, p.value, p.start,
+                               p.lower, p.upper, p.at_bound ? "  AT BOUND" : "");
+    }
+    std::cout << fmt::format("errors: start {:.2f} mm, {:.2f} deg; fit {:.2f} mm, {:.2f} deg ({} bins)\n",
+                             1e3 * result.start.mean_position_error, kDegree * result.start.mean_angle_error,
+                             1e3 * result.fit.mean_position_error, kDegree * result.fit.mean_angle_error,
+                             result.fit.bins)
+              << fmt::format("{} iterations, {} simulations ({} failed) on {} jobs, {:.2f} s; {}\n", result.iterations,
+                             result.simulations, result.failed_simulations, result.jobs, result.wall_time,
+                             result.termination);
+    if (!args.out.empty()) std::cout << "report: " << args.out << "\n";
+  }
+  return 0;
+}
+
+Command add_identify_command(CLI::App& parent) {
+  auto* cmd = parent.add_subcommand(
+      "identify", "Fit simulation parameters (Young's moduli, remanence, damping) to a tracked experiment");
+  auto args = std::make_shared<IdentifyArgs>();
+  cmd->add_option("scene", args->scene, "Scene file (YAML)")->required();
+  cmd->add_option("--inputs", args->inputs, "Recorded inputs CSV (default: the scene's)");
+  cmd->add_option("--experiment", args->experiment, "Tracked tip (t,x,y,ang), a topic dump or a tip.csv")->required();
+  cmd->add_option("--fit", args->fit,
+                  "Parameters, comma-separated: segments[i].young_modulus, magnets[i].remanence, "
+                  "magnets[*].remanence, contact.friction, damping.rayleigh_stiffness, damping.rayleigh_mass")
+      ->required();
+  cmd->add_option("--start", args->start, "Start values, one per parameter (default: the scene's)")->delimiter(',');
+  cmd->add_option("--bounds", args->bounds, "LO:HI per parameter (default: the admissible range)")->delimiter(',');
+  cmd->add_option("--window", args->window, "T0,T1: the experiment's time window, s")->delimiter(',')->expected(2);
+  cmd->add_option("--sim-shift", args->sim_shift, "s by which the simulation lags the experiment");
+  cmd->add_option("--resample", args->resample, "bin width, s")->capture_default_str();
+  cmd->add_option("--offset", args->offset, "DX,DY added to the experiment's x, y, m")->delimiter(',')->expected(2);
+  cmd->add_option("--position-weight", args->position_weight, "weight of the squared position error, per mm^2")
+      ->capture_default_str();
+  cmd->add_option("--angle-weight", args->angle_weight, "weight of the squared angle error, per deg^2")
+      ->capture_default_str();
+  cmd->add_option("--jobs,-j", args->jobs, "parallel simulations (0: all hardware threads)")->capture_default_str();
+  cmd->add_option("--max-iterations", args->max_iterations, "solver iterations")->capture_default_str();
+  cmd->add_option("--difference-step", args->difference_step, "finite-difference step (relative)")
+      ->capture_default_str();
+  cmd->add_option("--out", args->out, "write the report as JSON");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress and no summary");
+  return {cmd, [args]() { return run_identify(*args); }};
+}
+
+}  // namespace
+
+MCRSIM_REGISTER_COMMAND(75, add_identify_command);
+
+}  // namespace mcrsim::app
