@@ -41,9 +41,12 @@ double voxel(const GeneratorOptions& options, const std::string& name) {
   return options.voxel_size > 0.0 ? options.voxel_size : default_voxel_size(name);
 }
 
+// Largest spacing of floor and lid vertices, so that contact queries never meet a plate-sized triangle.
+constexpr double kFloorSpacing = 10 * mm;
+
 // The plate around an in-plane domain: floor at z = -2 mm, lid at +2 mm.
 TriangleMesh plate(const std::vector<Loop2d>& loops) {
-  return extrude_domain(loops, -kPlanarHeight / 2, kPlanarHeight / 2, 10 * mm);
+  return extrude_domain(loops, -kPlanarHeight / 2, kPlanarHeight / 2, kFloorSpacing);
 }
 
 // Polygons follow curved walls to a twentieth of the planar resolution.
@@ -129,7 +132,7 @@ double default_voxel_size(const std::string& name) {
   // Vessels: about five voxels per radius of the smallest branch's radius or better keeps the wall within
   // a few hundredths of a millimetre of the tube, at tens of thousands of triangles.
   if (name == "aortic_arch") return 1.25 * mm;
-  if (name == "ica_aneurysm") return 0.4 * mm;
+  if (name == "ica_aneurysm") return 0.5 * mm;
   throw std::invalid_argument("unknown anatomy '" + name + "'");
 }
 
@@ -150,7 +153,7 @@ Anatomy planar_calibration(const GeneratorOptions& /*options: the plate is exact
   Anatomy a;
   a.name = "planar_calibration";
   const ImplicitPtr plane = planar_square();
-  a.mesh = plate({square_loop(kPlanarSide)});
+  a.mesh = plate({square_loop(kPlanarSide, kFloorSpacing)});
   const Centerline path("path", {cp(-90, 0, 0, 1), cp(90, 0, 0, 1)}, kSpacing);
   a.centerlines.push_back(with_clearance(path, *plane));
   a.entry = entry_on(a.centerlines[0], 0.0);
@@ -198,7 +201,7 @@ Anatomy planar_freeform(const GeneratorOptions& options) {
   const std::vector<Post> posts{{-55, 35, 15}, {-50, -40, 18}, {-10, 5, 14}, {25, 55, 16}, {30, -45, 15},
                                 {65, 10, 13},  {-15, 70, 10},  {70, 70, 12}, {75, -75, 12}};
   ImplicitPtr plane = planar_square();
-  std::vector<Loop2d> loops{square_loop(kPlanarSide)};
+  std::vector<Loop2d> loops{square_loop(kPlanarSide, kFloorSpacing)};
   for (const auto& post : posts) {
     plane = difference(plane, z_cylinder(post.x * mm, post.y * mm, post.r * mm));
     loops.push_back(circle_loop(Eigen::Vector2d(post.x, post.y) * mm, post.r * mm, planar_tolerance(voxel(options, a.name))));

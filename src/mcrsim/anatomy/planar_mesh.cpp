@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <algorithm>
+#include <array>
 #include <deque>
 #include <limits>
 #include <map>
@@ -92,9 +93,19 @@ double distance_to_loops(const std::vector<Loop2d>& loops, const Eigen::Vector2d
 
 }  // namespace
 
-Loop2d square_loop(double side) {
+Loop2d square_loop(double side, double max_edge) {
+  if (!(side > 0.0 && max_edge > 0.0)) throw std::invalid_argument("square_loop: side and max_edge must be positive");
   const double h = side / 2;
-  return {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+  const std::array<Eigen::Vector2d, 4> corners{{{-h, -h}, {h, -h}, {h, h}, {-h, h}}};
+  const int pieces = std::max(1, static_cast<int>(std::ceil(side / max_edge)));
+  Loop2d loop;
+  for (std::size_t c = 0; c < 4; ++c) {
+    for (int k = 0; k < pieces; ++k) {
+      const double t = static_cast<double>(k) / pieces;
+      loop.push_back((1.0 - t) * corners[c] + t * corners[(c + 1) % 4]);
+    }
+  }
+  return loop;
 }
 
 Loop2d circle_loop(const Eigen::Vector2d& centre, double radius, double tolerance) {

@@ -13,8 +13,9 @@ namespace mcrsim::anatomy {
 
 using Loop2d = std::vector<Eigen::Vector2d>;  // a closed polyline, last point not repeated
 
-// The counter-clockwise square of side `side` centred on the origin.
-Loop2d square_loop(double side);
+// The counter-clockwise square of side `side` centred on the origin, its sides split into pieces no
+// longer than `max_edge` (so that floor and lid triangles along it stay small).
+Loop2d square_loop(double side, double max_edge);
 // A circle as a polygon with its vertices on the circle and chords within `tolerance` of the arc.
 Loop2d circle_loop(const Eigen::Vector2d& centre, double radius, double tolerance);
 
