@@ -5,6 +5,7 @@
 #include <random>
 
 #include "mcrsim/field/calibration_fit.hpp"
+#include "field_test_util.hpp"
 #include "mcrsim/field/coils.hpp"
 
 namespace mcrsim {
@@ -88,6 +89,58 @@ TEST(CalibrationFit, LinearFitRecoversExactCoefficientsForKnownGeometry) {
       EXPECT_NEAR(guess.coils[j].sources[0].exterior[k], ref, 1e-8 * std::abs(ref));
     }
   }
+}
+
+TEST(CalibrationFit, RefinesAPerturbedNavionGeometryBackToTheCalibration) {
+  const std::string cal_path = test::navion_file("Navion_2_Calibration_24-02-2020.yaml");
+  if (!test::have_file(cal_path)) GTEST_SKIP() << "shared data missing: " << cal_path;
+  const MpemCalibration navion = MpemCalibration::load(cal_path);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-0.08, 0.08);
+  auto sample = [&](int count) {
+    std::vector<CalibrationMeasurement> data;
+    for (int i = 0; i < count; ++i) {
+      CalibrationMeasurement m;
+      m.position = {u(rng), u(rng), u(rng)};
+      m.currents = Eigen::Vector3d(100 * u(rng), 100 * u(rng), 100 * u(rng));
+      m.field = field_for_currents(navion, m.position, m.currents).b;
+      data.push_back(m);
+    }
+    return data;
+  };
+  const auto training = sample(150);
+  const auto held_out = sample(50);
+  // Start 3 mm and a few degrees away from the real sources; keep the three sources per coil.
+  MpemCalibration start = navion;
+  for (auto& coil : start.coils) {
+    for (auto& s : coil.sources) {
+      s.position += Eigen::Vector3d(0.003, -0.002, 0.001);
+      s.direction = (s.direction + Eigen::Vector3d(0.03, 0.0, -0.02)).normalized();
+    }
+  }
+  CalibrationFitOptions options;
+  options.sources_per_coil = 3;
+  options.exterior_order = 1;
+  options.max_iterations = 25;
+  auto held_out_error = [&](const MpemCalibration& cal) {
+    double worst = 0;
+    for (const auto& m : held_out) {
+      const Eigen::Vector3d predicted = field_for_currents(cal, m.position, m.currents).b;
+      worst = std::max(worst, (predicted - m.field).norm() / m.field.norm());
+    }
+    return worst;
+  };
+  options.refine_geometry = false;
+  const double linear_only = held_out_error(fit_calibration(training, options, &start).calibration);
+  options.refine_geometry = true;
+  const CalibrationFitResult fit = fit_calibration(training, options, &start);
+  const double refined = held_out_error(fit.calibration);
+  // Coil 0's two nearly opposite dipoles make this a badly conditioned problem; the refinement must still move
+  // the geometry most of the way back.
+  EXPECT_LT(refined, 0.1 * linear_only);
+  std::printf("Navion geometry refit from a perturbed start: held-out worst %.3g of |b| (linear fit alone %.3g), %d "
+              "iterations\n",
+              refined, linear_only, fit.iterations);
 }
 
 }  // namespace

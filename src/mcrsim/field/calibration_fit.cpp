@@ -243,14 +243,17 @@ CalibrationFitResult fit_calibration(const std::vector<CalibrationMeasurement>& 
   }
   cal.system_name = options.system_name;
   cal.offsets.clear();
-  // Extra sources start next to the first one, slightly apart, so that the solver can separate them.
+  // Sources the start geometry has are kept; extra ones start next to the first, slightly apart, so that the
+  // solver can separate them.
   for (auto& coil : cal.coils) {
-    const MpemSource first = coil.sources.front();
+    const std::vector<MpemSource> given = coil.sources;
+    const MpemSource first = given.front();
     coil.sources.clear();
     for (int s = 0; s < options.sources_per_coil; ++s) {
-      MpemSource src = first;
-      src.name = indexed("Src_", static_cast<std::size_t>(s));
-      src.position += 0.02 * s * first.direction.unitOrthogonal();
+      const auto index = static_cast<std::size_t>(s);
+      MpemSource src = index < given.size() ? given[index] : first;
+      if (index >= given.size()) src.position += 0.02 * s * first.direction.unitOrthogonal();
+      src.name = indexed("Src_", index);
       src.interior.clear();
       src.exterior.assign(static_cast<std::size_t>(std::max(1, options.exterior_order)), 0.0);
       coil.sources.push_back(src);
