@@ -29,9 +29,10 @@ std::vector<CalibrationMeasurement> measure(const CoilSystem& system, int count,
 }
 
 TEST(CalibrationFit, FitsACoilSystemFromNoisyMeasurementsAndPredictsHeldOutPoints) {
+  // 200 noisy measurements, 100 held-out points.
   const CoilSystem system = default_three_coil_system();
   // 0.05 mT noise on fields of ~10-40 mT.
-  const auto training = measure(system, 300, 5e-5, 1);
+  const auto training = measure(system, 200, 5e-5, 1);
   const auto held_out = measure(system, 100, 0.0, 2);
   CalibrationFitOptions options;
   options.exterior_order = 3;

@@ -157,8 +157,8 @@ MpemCalibration initial_geometry(const std::vector<CalibrationMeasurement>& data
   for (const auto& m : data) extent = std::max(extent, (m.position - centroid).norm());
   extent = std::max(extent, 1e-3);
   std::vector<Eigen::Vector3d> candidates;
-  const int directions = 60;
-  for (double radius : {2.0, 3.0, 4.5}) {
+  const int directions = 40;
+  for (double radius : {2.0, 3.5}) {
     for (int i = 0; i < directions; ++i) {
       const double z = 1 - 2 * (i + 0.5) / directions;
       const double phi = i * std::numbers::pi * (3 - std::sqrt(5.0));
@@ -185,7 +185,7 @@ MpemCalibration initial_geometry(const std::vector<CalibrationMeasurement>& data
   };
   std::vector<std::size_t> chosen(static_cast<std::size_t>(coils), 0);
   double error = 0;
-  for (int sweep = 0; sweep < 3; ++sweep) {
+  for (int sweep = 0; sweep < 2; ++sweep) {
     for (int j = 0; j < coils; ++j) {
       std::size_t best = chosen[static_cast<std::size_t>(j)];
       double best_error = 1e300;
