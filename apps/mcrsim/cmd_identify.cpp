@@ -1,6 +1,6 @@
 // mcrsim identify SCENE --inputs I.csv --experiment E.csv --fit NAME,NAME [--start V,V] [--bounds LO:HI,LO:HI]
 //   [--window T0,T1] [--sim-shift S] [--resample DT] [--offset DX,DY] [--position-weight W] [--angle-weight W]
-//   [--jobs N] [--max-iterations N] [--out report.json] [--quiet]
+//   [--jobs N] [--max-iterations N] [--stages N] [--out report.json] [--quiet]
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -38,6 +38,7 @@ struct IdentifyArgs {
   double angle_weight = 1.0;
   int jobs = 0;
   int max_iterations = 50;
+  int stages = 1;
   double difference_step = 1e-3;
   std::string out;
   bool quiet = false;
@@ -106,13 +107,14 @@ int run_identify(const IdentifyArgs& args) {
   options.angle_weight = args.angle_weight;
   options.jobs = args.jobs;
   options.max_iterations = args.max_iterations;
+  options.stages = args.stages;
   options.difference_step = args.difference_step;
 
   const bool terminal = isatty(STDERR_FILENO) != 0;
   if (!args.quiet) {
     options.progress = [terminal](const IdentifyProgress& p) {
-      std::fprintf(stderr, "%s%3d %s  objective %.6g  %.2f mm  %.2f deg  [%s]  %ld sims  %.1f s%s", terminal ? "\r\033[K" : "",
-                   p.iteration, p.step_accepted ? "  " : "x ", p.objective, 1e3 * p.mean_position_error,
+      std::fprintf(stderr, "%sstage %d, %3d %s  objective %.6g  %.2f mm  %.2f deg  [%s]  %ld sims  %.1f s%s", terminal ? "\r\033[K" : "",
+                   p.stage, p.iteration, p.step_accepted ? "  " : "x ", p.objective, 1e3 * p.mean_position_error,
                    kDegree * p.mean_angle_error, values_text(p.values).c_str(), p.simulations, p.wall_time,
                    terminal ? "" : "\n");
       std::fflush(stderr);
@@ -168,6 +170,8 @@ Command add_identify_command(CLI::App& parent) {
       ->capture_default_str();
   cmd->add_option("--jobs,-j", args->jobs, "parallel simulations (0: all hardware threads)")->capture_default_str();
   cmd->add_option("--max-iterations", args->max_iterations, "solver iterations")->capture_default_str();
+  cmd->add_option("--stages", args->stages, "fit on 1..N growing windows, each from the last fit")
+      ->capture_default_str();
   cmd->add_option("--difference-step", args->difference_step, "finite-difference step (relative)")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "write the report as JSON");

@@ -158,6 +158,7 @@ TEST(Identify, TheFitDoesNotDependOnTheNumberOfJobs) {
   const Experiment& e = experiment();
   IdentifyOptions options = moduli_fit(scene.prototype(), 0.5 * kProximalModulus, 1.5 * kDistalModulus);
   options.max_iterations = 2;
+  options.compare.window = Eigen::Vector2d(0.0, 2.0);
   options.jobs = 1;
   const IdentifyResult serial = identify(scene, e.inputs, e.tracked, options);
   options.jobs = 3;
@@ -167,6 +168,24 @@ TEST(Identify, TheFitDoesNotDependOnTheNumberOfJobs) {
   EXPECT_EQ(serial.fit.objective, parallel.fit.objective);
   EXPECT_EQ(serial.simulations, parallel.simulations);
   EXPECT_EQ(parallel.jobs, 3);
+}
+
+TEST(Identify, StagesReportTheWholeWindow) {
+  const SceneSource scene = scene_source();
+  const Experiment& e = experiment();
+  IdentifyOptions options = moduli_fit(scene.prototype(), 0.5 * kProximalModulus, 1.5 * kDistalModulus);
+  options.stages = 2;
+  std::vector<int> stages;
+  options.progress = [&](const IdentifyProgress& p) { stages.push_back(p.stage); };
+  const IdentifyResult result = identify(scene, e.inputs, e.tracked, options);
+  EXPECT_NEAR(result.parameters[0].value / kProximalModulus, 1.0, 0.03);
+  EXPECT_NEAR(result.parameters[1].value / kDistalModulus, 1.0, 0.03);
+  EXPECT_EQ(result.parameters[0].start, 0.5 * kProximalModulus);
+  EXPECT_EQ(result.fit.bins, 14U);    // the last stage's window is the whole record
+  EXPECT_EQ(result.start.bins, 14U);  // and so are the start's errors
+  ASSERT_FALSE(stages.empty());
+  EXPECT_EQ(stages.front(), 1);
+  EXPECT_EQ(stages.back(), 2);
 }
 
 TEST(Identify, ParameterNamesMapOntoTheScene) {

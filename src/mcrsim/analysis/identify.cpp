@@ -472,11 +472,19 @@ class ProgressCallback final : public ceres::IterationCallback {
  public:
   ProgressCallback(const IdentifyOptions& options, const Coordinates& coordinates, const OutcomeCache& cache,
                    const CandidateEvaluator& evaluator, const std::vector<double>& u,
-                   std::chrono::steady_clock::time_point start)
-      : options_(options), coordinates_(coordinates), cache_(cache), evaluator_(evaluator), u_(u), start_(start) {}
+                   std::chrono::steady_clock::time_point start, int stage, long simulations_before)
+      : options_(options),
+        coordinates_(coordinates),
+        cache_(cache),
+        evaluator_(evaluator),
+        u_(u),
+        start_(start),
+        stage_(stage),
+        simulations_before_(simulations_before) {}
 
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
     IdentifyProgress p;
+    p.stage = stage_;
     p.iteration = summary.iteration;
     p.values = coordinates_.values(u_.data());
     p.objective = 2.0 * summary.cost;
@@ -485,7 +493,7 @@ class ProgressCallback final : public ceres::IterationCallback {
       p.mean_position_error = outcome->errors.mean_position_error;
       p.mean_angle_error = outcome->errors.mean_angle_error;
     }
-    p.simulations = evaluator_.simulations();
+    p.simulations = simulations_before_ + evaluator_.simulations();
     p.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     options_.progress(p);
     return ceres::SOLVER_CONTINUE;
@@ -498,6 +506,8 @@ class ProgressCallback final : public ceres::IterationCallback {
   const CandidateEvaluator& evaluator_;
   const std::vector<double>& u_;  // the solver's parameter block, updated every iteration
   std::chrono::steady_clock::time_point start_;
+  int stage_;
+  long simulations_before_;
 };
 
 void check_options(const IdentifyOptions& options) {
@@ -528,6 +538,7 @@ void check_options(const IdentifyOptions& options) {
     throw InputError(where, "--position-weight/--angle-weight", "non-negative weights, not both zero");
   }
   if (options.jobs < 0) throw InputError(where, "--jobs", "a number of jobs >= 0 (0: all hardware threads)");
+  if (options.stages < 1 || options.stages > 100) throw InputError(where, "--stages", "a number of stages 1 .. 100");
   if (options.max_iterations < 1) throw InputError(where, "--max-iterations", "at least 1");
   if (!(options.difference_step > 0.0 && options.difference_step < 0.5)) {
     throw InputError(where, "--difference-step", "a step between 0 and 0.5");
@@ -547,10 +558,12 @@ CandidateErrors evaluate_candidate(const SceneSource& scene, const InputSchedule
   return std::move(outcome.errors);
 }
 
-IdentifyResult identify(const SceneSource& scene, const InputSchedule& inputs, const TipSeries& experiment,
-                        const IdentifyOptions& options) {
-  const auto start_time = std::chrono::steady_clock::now();
-  check_options(options);
+namespace {
+
+// One least-squares fit on the window of `options.compare`, from the parameters' start values.
+IdentifyResult fit_window(const SceneSource& scene, const InputSchedule& inputs, const TipSeries& experiment,
+                          const IdentifyOptions& options, std::chrono::steady_clock::time_point start_time,
+                          int stage, long simulations_before) {
   const std::size_t n = options.parameters.size();
   const int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
 
@@ -600,7 +613,7 @@ IdentifyResult identify(const SceneSource& scene, const InputSchedule& inputs, c
   solver_options.minimizer_progress_to_stdout = false;
   std::optional<ProgressCallback> callback;
   if (options.progress) {
-    callback.emplace(options, coordinates, cache, evaluator, u, start_time);
+    callback.emplace(options, coordinates, cache, evaluator, u, start_time, stage, simulations_before);
     solver_options.update_state_every_iteration = true;
     solver_options.callbacks.push_back(&*callback);
   }
@@ -636,6 +649,50 @@ IdentifyResult identify(const SceneSource& scene, const InputSchedule& inputs, c
   result.termination = summary.message;
   result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   return result;
+}
+
+}  // namespace
+
+IdentifyResult identify(const SceneSource& scene, const InputSchedule& inputs, const TipSeries& experiment,
+                        const IdentifyOptions& options) {
+  const auto start_time = std::chrono::steady_clock::now();
+  check_options(options);
+  if (options.stages == 1) return fit_window(scene, inputs, experiment, options, start_time, 1, 0);
+
+  // Growing windows, each fit starting where the last one ended.
+  comparison_duration(experiment, options.compare);  // checks the window
+  const Eigen::Vector2d window = options.compare.window.value_or(
+      Eigen::Vector2d(experiment.samples(0, tip_column::time),
+                      experiment.samples(experiment.size() - 1, tip_column::time)));
+  IdentifyOptions stage_options = options;
+  IdentifyResult total;
+  for (int stage = 1; stage <= options.stages; ++stage) {
+    stage_options.compare.window =
+        Eigen::Vector2d(window.x(), window.x() + (window.y() - window.x()) * stage / options.stages);
+    const IdentifyResult r =
+        fit_window(scene, inputs, experiment, stage_options, start_time, stage, total.simulations);
+    for (std::size_t i = 0; i < r.parameters.size(); ++i) stage_options.parameters[i].start = r.parameters[i].value;
+    total.iterations += r.iterations;
+    total.simulations += r.simulations;
+    total.failed_simulations += r.failed_simulations;
+    total.parameters = r.parameters;
+    total.fit = r.fit;
+    total.jobs = r.jobs;
+    total.converged = r.converged;
+    total.termination = r.termination;
+    if (stage == 1) total.start = r.start;  // replaced below by the start's errors on the whole window
+  }
+  for (std::size_t i = 0; i < total.parameters.size(); ++i) total.parameters[i].start = options.parameters[i].start;
+  std::vector<double> start_values;
+  for (const FitSetup& s : options.parameters) start_values.push_back(s.start);
+  try {
+    total.start = evaluate_candidate(scene, inputs, experiment, options, start_values);
+  } catch (const SimulationError&) {
+    ++total.failed_simulations;  // the start fits the first window only; its errors stay those of stage 1
+  }
+  ++total.simulations;
+  total.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  return total;
 }
 
 namespace {

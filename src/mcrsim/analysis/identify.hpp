@@ -97,7 +97,8 @@ struct FitSetup {
 
 // The progress display's view of one solver iteration.
 struct IdentifyProgress {
-  int iteration = 0;                 // 0: the start point
+  int stage = 1;                     // see IdentifyOptions::stages
+  int iteration = 0;                 // 0: the start point of the stage
   std::vector<double> values;        // the current parameters, SI units, in FitSetup order
   double objective = 0.0;            // see the file comment
   double mean_position_error = 0.0;  // Table II mean, m (at the current parameters)
@@ -113,7 +114,12 @@ struct IdentifyOptions {
   double position_weight = 1.0;   // per mm²
   double angle_weight = 1.0;      // per deg²
   int jobs = 0;                   // parallel simulations; 0: the hardware's threads
-  int max_iterations = 50;        // solver iterations
+  int max_iterations = 50;        // solver iterations (per stage)
+  // Stages of growing windows [t0, t0 + k (t1 - t0) / stages], k = 1 .. stages, each fit starting where the
+  // last ended. A long record in which the tip snaps through (the field turning past the instrument) has
+  // an objective with many local minima in the parameters; its first part has not, and each longer window
+  // starts near its own minimum.
+  int stages = 1;
   // Finite-difference step: in log(value) for logarithmic parameters (1e-3 = 0.1 %), relative to
   // max(|value|, typical scale) otherwise. Central differences, one-sided at a bound.
   double difference_step = 1e-3;
@@ -146,12 +152,12 @@ struct IdentifyResult {
   std::vector<FittedParameter> parameters;
   CandidateErrors start;
   CandidateErrors fit;
-  int iterations = 0;           // solver iterations (accepted and rejected steps)
+  int iterations = 0;           // solver iterations (accepted and rejected steps), all stages
   long simulations = 0;         // every simulated candidate, start point included
   long failed_simulations = 0;  // candidates whose simulation stopped with a SimulationError
   double wall_time = 0.0;       // s
   int jobs = 1;
-  bool converged = false;       // a tolerance ended the fit (not the iteration limit or a failure)
+  bool converged = false;       // a tolerance ended the (last stage's) fit, not the iteration limit or a failure
   std::string termination;      // the solver's own account
 };
 
