@@ -65,6 +65,7 @@ Command add_sweep_command(CLI::App& parent) {
   cmd->add_option("scene", options->scene, "Scene file (YAML)")->required();
   cmd->add_option("--set", options->sets, "KEY=V1,V2,... e.g. instrument.segments[1].length=0.014,0.034,0.054")
       ->required()
+      ->allow_extra_args(false)
       ->take_all();
   cmd->add_option("--inputs", options->inputs, "Inputs CSV; overrides the scene's");
   cmd->add_option("--duration", options->duration, "Simulated time in seconds (default: scene, else inputs)");
