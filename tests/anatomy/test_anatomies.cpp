@@ -33,7 +33,8 @@ const Anatomy& cached(const std::string& name) {
 
 class EveryAnatomy : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(EveryAnatomy, WallIsClosedManifoldAndFacesTheLumen) {
+// One test per anatomy: each test runs in its own process under ctest, and generating is the slow part.
+TEST_P(EveryAnatomy, IsClosedOrientedAndNavigableFromItsEntry) {
   const Anatomy& a = cached(GetParam());
   const test::Topology topo = test::topology(a.mesh);
   EXPECT_EQ(topo.boundary_edges, 0u);
@@ -46,10 +47,8 @@ TEST_P(EveryAnatomy, WallIsClosedManifoldAndFacesTheLumen) {
   // Normals into the lumen: the divergence theorem gives a negative enclosed volume.
   EXPECT_LT(test::signed_volume(a.mesh), 0.0);
   EXPECT_LT(a.mesh.triangles.size(), 100000u);
-}
 
-TEST_P(EveryAnatomy, EntryIsInsideAndPointsAlongTheFirstCenterline) {
-  const Anatomy& a = cached(GetParam());
+  // The entry is inside and points along the first centerline.
   EXPECT_TRUE(test::inside(a.mesh, a.entry.position));
   const Eigen::Vector3d heading = a.entry.orientation * Eigen::Vector3d::UnitX();
   const CenterlineProjection q = a.centerlines[0].project(a.entry.position);
@@ -60,19 +59,15 @@ TEST_P(EveryAnatomy, EntryIsInsideAndPointsAlongTheFirstCenterline) {
   Eigen::Vector3d normal;
   EXPECT_LT(test::ray_hit(a.mesh, a.entry.position, heading, &normal), 1.0);
   EXPECT_LT(normal.dot(heading), 0.0);
-}
 
-TEST_P(EveryAnatomy, CenterlinesLieInsideTheLumen) {
-  const Anatomy& a = cached(GetParam());
+  // Centerlines lie inside the lumen.
   for (const auto& c : a.centerlines) {
     // Flat ends put the first and last samples on the wall itself: start a millimetre in.
     for (double s = 1 * mm; s < c.length() - 1 * mm; s += 10 * mm)
       EXPECT_TRUE(test::inside(a.mesh, c.position(s))) << c.name() << " s " << s;
   }
-}
 
-TEST_P(EveryAnatomy, TargetsHoldTheirReferencePointButNotTheEntry) {
-  const Anatomy& a = cached(GetParam());
+  // Targets hold their reference point but not the entry.
   ASSERT_FALSE(a.targets.empty());
   for (const auto& t : a.targets) {
     EXPECT_TRUE(t.contains(t.reference_point())) << t.name();
@@ -180,7 +175,7 @@ double measured_radius(const Anatomy& a, const Centerline& c, double s0, double 
   return sum / n;
 }
 
-TEST(AorticArch, WallIsAtTheCenterlineRadius) {
+TEST(AorticArch, WallIsAtTheCenterlineRadiusAndDiametersAreAdultValues) {
   // Away from the branch roots and the closed ends, the distance from each centerline sample to the
   // wall equals its radius within the polygonisation tolerance (a quarter voxel).
   const Anatomy& a = cached("aortic_arch");
@@ -199,12 +194,9 @@ TEST(AorticArch, WallIsAtTheCenterlineRadius) {
       EXPECT_NEAR(test::distance_to_mesh(a.mesh, p), c.radius(s), 0.25 * h) << c.name() << " s " << s;
     }
   }
-}
 
-TEST(AorticArch, DiametersAreAdultValues) {
   // Typical adult diameters (docs/anatomy.md): ascending 25-30 mm, descending 20-25 mm, BCA about 12 mm,
   // LCC 7-8 mm, LSA 9-10 mm; measured on the mesh.
-  const Anatomy& a = cached("aortic_arch");
   const Centerline& aorta = a.centerline("aorta");
   const double L = aorta.length();
   const double ascending = 2 * measured_radius(a, aorta, L - 45 * mm, L - 20 * mm);
@@ -224,7 +216,7 @@ TEST(AorticArch, DiametersAreAdultValues) {
   EXPECT_LE(branch("LSA"), 10.1 * mm);
 }
 
-TEST(AorticArch, IsTypeOneWithBranchesInOrder) {
+TEST(AorticArch, IsTypeOneAndOpenToInsertionFromBelow) {
   // Type I (Madhwal et al. 2008): the vertical distance from the top of the arch's outer curvature to
   // the origin of the BCA is less than one LCC diameter.
   const Anatomy& a = cached("aortic_arch");
@@ -245,10 +237,8 @@ TEST(AorticArch, IsTypeOneWithBranchesInOrder) {
   // From the heart: BCA (to the patient's right, -x), then LCC, then LSA (left, +x).
   EXPECT_LT(a.centerline("BCA").points().back().x(), a.centerline("LCC").points().back().x());
   EXPECT_LT(a.centerline("LCC").points().back().x(), a.centerline("LSA").points().back().x());
-}
 
-TEST(AorticArch, OpenToInsertionFromBelowTowardsTheArch) {
-  const Anatomy& a = cached("aortic_arch");
+  // Open to insertion from below, towards the arch.
   const Eigen::Vector3d heading = a.entry.orientation * Eigen::Vector3d::UnitX();
   EXPECT_GT(heading.z(), 0.99);  // up the descending aorta
   EXPECT_GT(test::ray_hit(a.mesh, a.entry.position, heading), 150 * mm);
@@ -265,7 +255,7 @@ TEST(AorticArch, OpenToInsertionFromBelowTowardsTheArch) {
 
 // ---- Internal carotid artery and aneurysm --------------------------------------------------------
 
-TEST(IcaAneurysm, VesselAndSacHaveTheirSizes) {
+TEST(IcaAneurysm, VesselAndSacHaveTheirSizesAndTheSiphonItsTurns) {
   const Anatomy& a = cached("ica_aneurysm");
   const Centerline& ica = a.centerline("ICA");
   const double h = test_resolution("ica_aneurysm");
@@ -289,10 +279,8 @@ TEST(IcaAneurysm, VesselAndSacHaveTheirSizes) {
   EXPECT_GT(on_sac, 1000);
   EXPECT_NEAR(test::distance_to_mesh(a.mesh, centre), 12.5 * mm, 0.1 * h);
   EXPECT_FALSE(sac.contains(ica.position(ica.length() / 2)));
-}
 
-TEST(IcaAneurysm, SiphonIsTortuousWithACShapedGenu) {
-  const Centerline& ica = cached("ica_aneurysm").centerline("ICA");
+  // The siphon is tortuous, with a C-shaped genu.
   // Total turning of the centerline tangent, and the tightest hairpin: a turn of more than 150 degrees
   // within 25 mm of arc length (the anterior genu of the siphon).
   double total = 0, hairpin = 0;

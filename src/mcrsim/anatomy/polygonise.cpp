@@ -16,6 +16,7 @@ namespace {
 // values on each side; three is OpenVDB's usual narrow band.
 constexpr double kBandVoxels = 3.0;
 constexpr int kBlock = 8;  // voxels per block edge, one OpenVDB leaf node
+constexpr int kHalf = kBlock / 2;
 
 void initialise_openvdb() {
   static std::once_flag once;
@@ -57,15 +58,21 @@ TriangleMesh polygonise(const Implicit& shape, const PolygoniseOptions& options)
       for (int bk = lo[2]; bk < hi[2]; bk += kBlock) {
         const Eigen::Vector3d centre = (Eigen::Vector3d(bi, bj, bk) + Eigen::Vector3d::Constant(0.5 * (kBlock - 1))) * h;
         if (std::abs(shape.value(centre)) > 1.5 * half_diagonal + band) continue;
-        for (int i = bi; i < bi + kBlock; ++i) {
-          for (int j = bj; j < bj + kBlock; ++j) {
-            for (int k = bk; k < bk + kBlock; ++k) {
-              float d = static_cast<float>(shape.value(Eigen::Vector3d(i, j, k) * h));
-              if (!(std::abs(d) < band)) continue;
-              // A value of exactly zero puts the wall on a voxel, where the mesher would emit coincident
-              // vertices (zero-area triangles); moving it by 1e-4 voxel avoids that.
-              if (std::abs(d) < tiny) d = tiny;
-              accessor.setValue(openvdb::Coord(i, j, k), d);
+        // The same test on the eight octants of the block skips most of the voxels the wall misses.
+        for (int oct = 0; oct < 8; ++oct) {
+          const int oi = bi + (oct & 1) * kHalf, oj = bj + ((oct >> 1) & 1) * kHalf, ok = bk + ((oct >> 2) & 1) * kHalf;
+          const Eigen::Vector3d c = (Eigen::Vector3d(oi, oj, ok) + Eigen::Vector3d::Constant(0.5 * (kHalf - 1))) * h;
+          if (std::abs(shape.value(c)) > 0.75 * half_diagonal + band) continue;
+          for (int i = oi; i < oi + kHalf; ++i) {
+            for (int j = oj; j < oj + kHalf; ++j) {
+              for (int k = ok; k < ok + kHalf; ++k) {
+                float d = static_cast<float>(shape.value(Eigen::Vector3d(i, j, k) * h));
+                if (!(std::abs(d) < band)) continue;
+                // A value of exactly zero puts the wall on a voxel, where the mesher would emit coincident
+                // vertices (zero-area triangles); moving it by 1e-4 voxel avoids that.
+                if (std::abs(d) < tiny) d = tiny;
+                accessor.setValue(openvdb::Coord(i, j, k), d);
+              }
             }
           }
         }
