@@ -167,11 +167,8 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
   // 5. Loads held constant over the step.
   for (std::size_t i = 0; i < loads.node_wrench.size() && i < un; ++i) residual[i] -= loads.node_wrench[i];
 
-  // 6. Prescribed nodes take no increment.
-  for (const PrescribedNode& p : loads.prescribed) {
-    residual[static_cast<std::size_t>(p.node)].setZero();
-    matrix.fix_node(p.node);
-  }
+  // 6. Prescribed nodes take no increment; their residual is kept: it is the support's reaction.
+  for (const PrescribedNode& p : loads.prescribed) matrix.fix_node(p.node);
 }
 
 bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double dt, const MagneticField& field,
@@ -187,9 +184,13 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
   }
 
   // Newton increment from the assembled residual_ and matrix_: factorise, solve.
+  auto right_hand_side = [&](const std::vector<Vector6d>& residual, std::vector<Vector6d>& rhs) {
+    for (std::size_t i = 0; i < n; ++i) rhs[i] = -residual[i];
+    for (const PrescribedNode& p : loads.prescribed) rhs[static_cast<std::size_t>(p.node)].setZero();
+  };
   auto newton_increment = [&]() {
     if (!matrix_.factor()) return std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < n; ++i) increment_[i] = -residual_[i];
+    right_hand_side(residual_, increment_);
     matrix_.solve(increment_);
     const double norm = increment_norm(increment_, length_scale_);
     return std::isfinite(norm) ? norm : std::numeric_limits<double>::infinity();
@@ -216,7 +217,7 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
       trial.orientation = state.orientation;
       retract(trial, increment_, scale);
       assemble(start, trial, dt, field, loads, false, trial_residual_, trial_matrix_);
-      for (std::size_t i = 0; i < n; ++i) trial_increment_[i] = -trial_residual_[i];
+      right_hand_side(trial_residual_, trial_increment_);
       matrix_.solve(trial_increment_);
       const double simplified = increment_norm(trial_increment_, length_scale_);
       if (std::isfinite(simplified) && simplified <= (1.0 - 0.25 * scale) * norm) break;

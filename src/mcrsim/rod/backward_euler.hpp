@@ -70,8 +70,10 @@ class BackwardEulerStepper {
   void static_forces(const RodState& state, const MagneticField& field, std::vector<Vector6d>& force,
                      BlockTridiagonal* stiffness) const;
 
-  // The Newton matrix factorised at the end of the last step (for contact compliance).
+  // The Newton matrix factorised at the end of the last step (for contact compliance), and the residual there:
+  // at prescribed nodes it is the generalised force the support exerts on the rod.
   const BlockTridiagonal& newton_matrix() const { return matrix_; }
+  const std::vector<Vector6d>& last_residual() const { return residual_; }
   const Rod& rod() const { return rod_; }
   const StepperSettings& settings() const { return settings_; }
 

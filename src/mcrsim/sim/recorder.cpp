@@ -27,6 +27,10 @@ RunRecorder::RunRecorder(const std::filesystem::path& directory, int shape_every
   tip_ << "t,x,y,z,qx,qy,qz,qw\n";
   shapes_ << "step,t,node,x,y,z,qx,qy,qz,qw\n";
   field_ << "t,bx,by,bz,insertion_speed\n";
+  advancer_ = open(directory / "advancer.csv");
+  advancer_ << "t,inserted_length,insertion_speed,advancer_force\n";
+  contacts_ = open(directory / "contacts.csv");
+  contacts_ << "t,segment,parameter,x,y,z,nx,ny,nz,fx,fy,fz,normal_force\n";
 }
 
 void RunRecorder::write_shape(const Simulation& sim) {
@@ -49,6 +53,13 @@ void RunRecorder::record(const Simulation& sim) {
   const InputSample& c = sim.command();
   field_ << fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g}\n", sim.time(), c.field.x(), c.field.y(), c.field.z(),
                         c.insertion_speed);
+  advancer_ << fmt::format("{:.6f},{:.9g},{:.9g},{:.9g}\n", sim.time(), sim.inserted_length(), c.insertion_speed,
+                           sim.advancer_force());
+  for (const RodContact& k : sim.contacts()) {
+    contacts_ << fmt::format("{:.6f},{},{:.6f},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+                             sim.time(), k.segment, k.parameter, k.point.x(), k.point.y(), k.point.z(), k.normal.x(),
+                             k.normal.y(), k.normal.z(), k.force.x(), k.force.y(), k.force.z(), k.normal_force);
+  }
   if (sim.totals().steps % shape_every_ == 0) write_shape(sim);
 }
 
@@ -57,6 +68,8 @@ void RunRecorder::finish(const Simulation& sim, double wall_time, const std::str
   tip_.flush();
   shapes_.flush();
   field_.flush();
+  advancer_.flush();
+  contacts_.flush();
   const RodState& s = sim.state();
   const Eigen::Vector3d tip = s.position.back();
   const Eigen::Vector3d direction = s.orientation.back() * Eigen::Vector3d::UnitX();
@@ -73,7 +86,9 @@ void RunRecorder::finish(const Simulation& sim, double wall_time, const std::str
   j["steps_per_second"] = wall_time > 0.0 ? static_cast<double>(steps) / wall_time : 0.0;
   j["real_time_factor"] = wall_time > 0.0 ? sim.time() / wall_time : 0.0;
   j["final_tip"] = {{"position", {tip.x(), tip.y(), tip.z()}}, {"direction", {direction.x(), direction.y(), direction.z()}}};
-  j["max_contact_force"] = max_contact_force_;
+  j["max_contact_force"] = sim.totals().max_contact_force;
+  j["contacts_per_step"] = steps > 0 ? static_cast<double>(sim.totals().contacts) / static_cast<double>(steps) : 0.0;
+  j["inserted_length"] = sim.inserted_length();
   j["nodes"] = sim.rod().nodes();
   j["newton_iterations_per_step"] = steps > 0 ? static_cast<double>(sim.totals().newton_iterations) / static_cast<double>(steps) : 0.0;
   j["retried_substeps"] = sim.totals().substeps;

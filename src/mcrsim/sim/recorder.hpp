@@ -24,8 +24,7 @@ class RunRecorder {
 
   std::filesystem::path directory_;
   int shape_every_;
-  std::ofstream tip_, shapes_, field_;
-  double max_contact_force_ = 0.0;
+  std::ofstream tip_, shapes_, field_, advancer_, contacts_;
 };
 
 }  // namespace mcrsim

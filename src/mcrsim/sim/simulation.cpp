@@ -1,22 +1,74 @@
 #include "mcrsim/sim/simulation.hpp"
 
+#include <algorithm>
+#include <span>
 #include <sstream>
 
+#include "mcrsim/contact/mesh_io.hpp"
+#include "mcrsim/contact/swept_check.hpp"
 #include "mcrsim/core/error.hpp"
+#include "mcrsim/core/so3.hpp"
 #include "mcrsim/rod/forces/magnetic_dipole.hpp"
 
 namespace mcrsim {
 
+namespace {
+constexpr int kMaxTunnellingHalvings = 4;
+constexpr int kContactPasses = 3;
+constexpr double kPenetrationTolerance = 1e-6;  // m
+
+std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& rod) {
+  if (scene.environment.empty()) return nullptr;
+  TriangleMesh all;
+  for (const EnvironmentMesh& env : scene.environment) {
+    MeshPlacement placement;
+    placement.scale = env.scale;
+    placement.position = env.pose.position;
+    placement.orientation = env.pose.orientation;
+    placement.flip_normals = env.flip_normals;
+    append_mesh(all, load_mesh(env.mesh, placement).mesh);
+  }
+  RodContactSettings settings;
+  settings.friction = scene.contact.friction;
+  settings.distance = scene.contact.distance;
+  settings.alarm_distance = scene.contact.alarm_distance;
+  double radius = 1.0;
+  for (const ElementProperties& e : rod.elements) radius = std::min(radius, e.outer_radius);
+  settings.sample_spacing = std::max(radius, 2e-4);  // a probe every rod radius, so curved walls are seen
+  return std::make_unique<RodContactSolver>(CollisionMesh(std::move(all)), settings);
+}
+}  // namespace
+
 Simulation::Simulation(const Scene& scene, InputSchedule inputs)
     : scene_(scene),
       inputs_(std::move(inputs)),
-      rod_(discretize(scene.instrument.segments, scene.instrument.magnets)),
-      state_(straight_state(rod_, scene.instrument.base)),
-      stepper_(std::make_unique<BackwardEulerStepper>(rod_, scene.solver)) {
-  // The base node is clamped at the entry point; the advancer will drive it along the insertion line.
-  loads_.prescribed.push_back({0, scene.instrument.base.position, scene.instrument.base.orientation});
+      rod_(discretize(scene.instrument.segments, scene.instrument.magnets)) {
+  const double total = rod_.total_length();
+  advancer_ = scene.instrument.insertion.has_value();
+  inserted_ = advancer_ ? *scene.instrument.insertion : total;
+  // Straight along the insertion line, the inserted length inside (beyond the entry point).
+  Pose line = scene.instrument.base;
+  line.position -= (total - inserted_) * (line.orientation * Eigen::Vector3d::UnitX());
+  state_ = straight_state(rod_, line);
+  stepper_ = std::make_unique<BackwardEulerStepper>(rod_, scene.solver);
+  contact_ = make_contact(scene_, rod_);
+  prescribe_outside_nodes();
   command_ = inputs_.at(0.0);
   scene_.emns->command(command_.field, distal_magnet_position());
+}
+
+void Simulation::prescribe_outside_nodes() {
+  // Nodes not yet through the entry point lie on the insertion line with the entry's orientation; node 0 (the
+  // proximal end, held by the advancer or the clamp) is always prescribed.
+  const Pose& entry = scene_.instrument.base;
+  const Eigen::Vector3d axis = entry.orientation * Eigen::Vector3d::UnitX();
+  const double outside = rod_.total_length() - inserted_;
+  loads_.prescribed.clear();
+  for (int i = 0; i < rod_.nodes(); ++i) {
+    const double s = rod_.arc_length[static_cast<std::size_t>(i)];
+    if (i > 0 && s > outside + 1e-12) break;
+    loads_.prescribed.push_back({i, entry.position + (s - outside) * axis, entry.orientation});
+  }
 }
 
 Eigen::Vector3d Simulation::distal_magnet_position() const {
@@ -30,19 +82,68 @@ Eigen::Vector3d Simulation::distal_magnet_position() const {
   return dipole_position(*distal, state_.position[n], state_.orientation[n]);
 }
 
+void Simulation::solve_step(double dt, int depth) {
+  const RodState start = state_;
+  // 4. Implicit free motion (magnetic wrenches inside the Newton solve).
+  const StepStats stats = stepper_->step(state_, dt, *scene_.emns, loads_);
+  totals_.newton_iterations += stats.iterations;
+  totals_.substeps += stats.substeps - 1;
+  contacts_.clear();
+  if (contact_) {
+    // 5-7. Collision detection, Coulomb constraint solve, corrected state.
+    // The correction is linear; a penetration it leaves (a curved wall met elsewhere along a segment) is
+    // corrected by further passes on the corrected state, with the same compliance.
+    for (int pass = 0; pass < kContactPasses; ++pass) {
+      const std::vector<RodContact> found = contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_, dt);
+      contacts_.insert(contacts_.end(), found.begin(), found.end());
+      double deepest = 0.0;
+      for (const RodContact& c : found) deepest = std::min(deepest, c.gap - scene_.contact.distance);
+      if (deepest > -kPenetrationTolerance) break;
+    }
+    // No tunnelling: a node chain that crossed a wall during the step is redone in two half steps.
+    // Only the part through the entry point moves freely; the line outside the body is not checked.
+    const auto first = static_cast<std::size_t>(loads_.prescribed.back().node);
+    const std::span<const Eigen::Vector3d> before(start.position.data() + first, start.position.size() - first);
+    const std::span<const Eigen::Vector3d> after(state_.position.data() + first, state_.position.size() - first);
+    const WallCrossing crossing = first_wall_crossing(contact_->mesh(), before, after);
+    if (crossing.crossed && depth < kMaxTunnellingHalvings) {
+      state_ = start;
+      ++totals_.substeps;
+      solve_step(0.5 * dt, depth + 1);
+      solve_step(0.5 * dt, depth + 1);
+      return;
+    }
+    for (std::size_t i = 0; i < state_.position.size(); ++i) {
+      state_.velocity[i] = (state_.position[i] - start.position[i]) / dt;
+      state_.angular_velocity[i] = so3::log(start.orientation[i].conjugate() * state_.orientation[i]) / dt;
+    }
+  }
+}
+
 void Simulation::step() {
   const double dt = scene_.time_step;
   // 1. Operator inputs at the end of the step (backward Euler is implicit in the loads too).
   command_ = inputs_.at(time_ + dt);
+  if (advancer_) {
+    const double target = command_.insertion ? *command_.insertion : inserted_ + command_.insertion_speed * dt;
+    inserted_ = std::clamp(target, 0.0, rod_.total_length());
+    prescribe_outside_nodes();
+  }
   // 2. Currents from the desired field.
   scene_.emns->command(command_.field, distal_magnet_position());
-  // 3-4. Field at each magnet, magnetic wrenches and the implicit free motion (inside the Newton solve).
-  const StepStats stats = stepper_->step(state_, dt, *scene_.emns, loads_);
-  // 5-7. Collision detection, constraint solve and correction come with the contact subsystem.
+  // 3-7. Field at each magnet, free motion, contacts.
+  solve_step(dt, 0);
   time_ += dt;
   ++totals_.steps;
-  totals_.newton_iterations += stats.iterations;
-  totals_.substeps += stats.substeps - 1;
+  totals_.contacts += static_cast<long>(contacts_.size());
+  for (const RodContact& c : contacts_) totals_.max_contact_force = std::max(totals_.max_contact_force, c.force.norm());
+
+  // The advancer's force: the axial reaction of the prescribed nodes.
+  const Eigen::Vector3d axis = scene_.instrument.base.orientation * Eigen::Vector3d::UnitX();
+  advancer_force_ = 0.0;
+  for (const PrescribedNode& p : loads_.prescribed) {
+    advancer_force_ += stepper_->last_residual()[static_cast<std::size_t>(p.node)].head<3>().dot(axis);
+  }
 
   // 8. Divergence watch: a finite state that stays near the instrument's reach.
   const double reach = 10.0 * rod_.total_length() + 1.0;

@@ -1,8 +1,11 @@
 #pragma once
 // The time-step loop of the paper's Fig. 4: inputs -> currents -> field at each magnet -> magnetic wrenches
-// -> implicit free motion -> (collision detection -> constraint solve -> corrected state) -> outputs.
+// -> implicit free motion -> collision detection -> constraint solve -> corrected state -> outputs.
 #include <memory>
+#include <optional>
+#include <vector>
 
+#include "mcrsim/contact/rod_contact.hpp"
 #include "mcrsim/rod/backward_euler.hpp"
 #include "mcrsim/rod/instrument.hpp"
 #include "mcrsim/rod/rod_state.hpp"
@@ -14,7 +17,9 @@ namespace mcrsim {
 struct SimulationTotals {
   long steps = 0;
   long newton_iterations = 0;
-  long substeps = 0;  // steps beyond one per time step, from retries with smaller steps
+  long substeps = 0;          // steps beyond one per time step, from retries with smaller steps
+  long contacts = 0;          // contacts summed over steps
+  double max_contact_force = 0.0;  // largest single contact force, N
 };
 
 class Simulation {
@@ -36,15 +41,29 @@ class Simulation {
   // World position of the most distal magnet (the tip when there are none).
   Eigen::Vector3d distal_magnet_position() const;
 
+  // Insertion: inserted length (m), and the advancer's axial force on the instrument (N, + pushes in).
+  bool has_advancer() const { return advancer_; }
+  double inserted_length() const { return inserted_; }
+  double advancer_force() const { return advancer_force_; }
+  const std::vector<RodContact>& contacts() const { return contacts_; }
+
  private:
+  void prescribe_outside_nodes();
+  void solve_step(double dt, int depth);
+
   Scene scene_;
   InputSchedule inputs_;
   Rod rod_;
   RodState state_;
   std::unique_ptr<BackwardEulerStepper> stepper_;
+  std::unique_ptr<RodContactSolver> contact_;
   StepLoads loads_;
   InputSample command_;
   double time_ = 0.0;
+  bool advancer_ = false;
+  double inserted_ = 0.0;
+  double advancer_force_ = 0.0;
+  std::vector<RodContact> contacts_;
   SimulationTotals totals_;
 };
 

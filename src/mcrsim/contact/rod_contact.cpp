@@ -1,0 +1,165 @@
+#include "mcrsim/contact/rod_contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mcrsim/contact/contact_jacobian.hpp"
+#include "mcrsim/contact/friction_solver.hpp"
+#include "mcrsim/core/so3.hpp"
+
+namespace mcrsim {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+RodContactSolver::RodContactSolver(CollisionMesh mesh, RodContactSettings settings)
+    : mesh_(std::move(mesh)), settings_(settings) {}
+
+std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState& start, RodState& state,
+                                                  const BlockTridiagonal& matrix, const StepLoads& loads, double dt) {
+  // 1. Detection on the free motion.
+  const int n = rod.nodes();
+  segments_.resize(static_cast<std::size_t>(n - 1));
+  for (int e = 0; e + 1 < n; ++e) {
+    const auto u = static_cast<std::size_t>(e);
+    segments_[u] = {state.position[u], state.position[u + 1], rod.elements[u].outer_radius};
+  }
+  ProximityOptions options;
+  options.alarm_distance = settings_.alarm_distance + settings_.distance;
+  options.max_sample_spacing = settings_.sample_spacing;
+  options.max_penetration = settings_.max_penetration;
+  mesh_.proximity(segments_, options, candidates_);
+
+  std::vector<bool> prescribed(static_cast<std::size_t>(n), false);
+  for (const PrescribedNode& p : loads.prescribed) prescribed[static_cast<std::size_t>(p.node)] = true;
+
+  // Keep per segment the closest candidate of each distinct wall direction (a channel's floor and ceiling are
+  // two), and only candidates of segments that can move.
+  std::vector<const ContactCandidate*> kept;
+  {
+    std::vector<const ContactCandidate*> sorted;
+    for (const ContactCandidate& c : candidates_) {
+      if (prescribed[static_cast<std::size_t>(c.segment)] && prescribed[static_cast<std::size_t>(c.segment + 1)]) continue;
+      sorted.push_back(&c);
+    }
+    std::stable_sort(sorted.begin(), sorted.end(), [](const ContactCandidate* a, const ContactCandidate* b) {
+      return a->segment != b->segment ? a->segment < b->segment : a->gap < b->gap;
+    });
+    for (std::size_t i = 0; i < sorted.size();) {
+      std::size_t j = i;
+      int count = 0;
+      const std::size_t first = kept.size();
+      for (; j < sorted.size() && sorted[j]->segment == sorted[i]->segment; ++j) {
+        bool distinct = count < settings_.max_per_segment;
+        for (std::size_t k = first; k < kept.size() && distinct; ++k) {
+          if (kept[k]->normal.dot(sorted[j]->normal) > std::cos(0.5)) distinct = false;
+        }
+        if (distinct) {
+          kept.push_back(sorted[j]);
+          ++count;
+        }
+      }
+      i = j;
+    }
+  }
+  std::vector<RodContact> contacts;
+  if (kept.empty()) return contacts;
+
+  // 2. Contact frames, Jacobians (the rod surface point facing the wall) and the Delassus matrix.
+  const std::size_t k = kept.size();
+  std::vector<ContactJacobian> jacobians(k);
+  Eigen::VectorXd free_motion(static_cast<Eigen::Index>(3 * k));
+  std::vector<double> friction(k, settings_.friction);
+  // Generalised displacement of each node over the step: (dx world, body rotation vector).
+  std::vector<Vector6d> moved(static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < moved.size(); ++i) {
+    moved[i].head<3>() = state.position[i] - start.position[i];
+    moved[i].tail<3>() = so3::log(start.orientation[i].conjugate() * state.orientation[i]);
+  }
+  for (std::size_t c = 0; c < k; ++c) {
+    const ContactCandidate& cand = *kept[c];
+    const auto a = static_cast<std::size_t>(cand.segment);
+    const Matrix3d frame = contact_frame(cand.normal, state.position[a + 1] - state.position[a]);
+    jacobians[c] = contact_jacobian(cand, frame, rod.elements[a].outer_radius, state.orientation[a],
+                                    state.orientation[a + 1]);
+    const Vector3d slide = jacobians[c].block_a * moved[a] + jacobians[c].block_b * moved[a + 1];
+    const auto row = static_cast<Eigen::Index>(3 * c);
+    free_motion[row] = cand.gap - settings_.distance;
+    free_motion[row + 1] = slide[1];
+    free_motion[row + 2] = slide[2];
+  }
+  std::vector<Vector6d> rhs(static_cast<std::size_t>(n));
+  auto spread = [&](std::size_t c, const Vector3d& lambda) {  // H_c^T lambda into the node wrenches
+    const auto a = static_cast<std::size_t>(jacobians[c].node_a);
+    const auto b = static_cast<std::size_t>(jacobians[c].node_b);
+    if (!prescribed[a]) rhs[a] += jacobians[c].block_a.transpose() * lambda;
+    if (!prescribed[b]) rhs[b] += jacobians[c].block_b.transpose() * lambda;
+  };
+  Eigen::MatrixXd delassus(static_cast<Eigen::Index>(3 * k), static_cast<Eigen::Index>(3 * k));
+  for (std::size_t c = 0; c < k; ++c) {
+    for (int j = 0; j < 3; ++j) {
+      for (auto& r : rhs) r.setZero();
+      spread(c, Vector3d::Unit(j));
+      matrix.solve(rhs);  // generalised displacement of every node per unit contact force
+      for (std::size_t d = 0; d < k; ++d) {
+        const Vector3d response = jacobians[d].block_a * rhs[static_cast<std::size_t>(jacobians[d].node_a)] +
+                                  jacobians[d].block_b * rhs[static_cast<std::size_t>(jacobians[d].node_b)];
+        delassus.block<3, 1>(static_cast<Eigen::Index>(3 * d), static_cast<Eigen::Index>(3 * c + j)) = response;
+      }
+    }
+  }
+  // The Newton matrix is not exactly symmetric away from equilibrium; the contact problem uses its symmetric part.
+  delassus = 0.5 * (delassus + delassus.transpose()).eval();
+
+  // A contact that only touches prescribed nodes cannot be moved by its force: it is left out.
+  const double largest = delassus.diagonal().cwiseAbs().maxCoeff();
+  std::vector<Eigen::Index> active;
+  for (std::size_t c = 0; c < k; ++c) {
+    const auto i = static_cast<Eigen::Index>(3 * c);
+    if (delassus(i, i) > 1e-12 * largest) active.insert(active.end(), {i, i + 1, i + 2});
+  }
+  const Eigen::MatrixXd w = delassus(active, active);
+  const Eigen::VectorXd b = free_motion(active);
+  std::vector<double> mu;
+  for (std::size_t a = 0; a < active.size(); a += 3) mu.push_back(friction[static_cast<std::size_t>(active[a] / 3)]);
+
+  // 3. Coulomb friction on gaps and step displacements.
+  FrictionSolverOptions solver;
+  solver.tolerance = 1e-9;
+  solver.max_iterations = 5000;
+  FrictionSolution solution;
+  solution.impulse = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * k));
+  if (!active.empty()) {
+    const FrictionSolution reduced = solve_coulomb_friction(w, b, mu, {}, solver);
+    solution.impulse(active) = reduced.impulse;
+  }
+
+  // 4. Correction dq = A^-1 H^T lambda.
+  for (auto& r : rhs) r.setZero();
+  for (std::size_t c = 0; c < k; ++c) {
+    const Vector3d lambda = solution.impulse.segment<3>(static_cast<Eigen::Index>(3 * c));
+    spread(c, lambda);
+    const auto a = static_cast<std::size_t>(kept[c]->segment);
+    const Vector3d force = contact_frame(kept[c]->normal, state.position[a + 1] - state.position[a]).transpose() * lambda;
+    RodContact out;
+    out.segment = kept[c]->segment;
+    out.parameter = kept[c]->parameter;
+    out.point = kept[c]->wall_point;
+    out.normal = kept[c]->normal;
+    out.force = force;
+    out.normal_force = solution.impulse[static_cast<Eigen::Index>(3 * c)];
+    out.gap = kept[c]->gap;
+    if (out.normal_force > 0.0) contacts.push_back(out);
+  }
+  matrix.solve(rhs);
+  for (int i = 0; i < n; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    if (prescribed[u]) continue;
+    state.position[u] += rhs[u].head<3>();
+    state.orientation[u] = (state.orientation[u] * so3::exp(rhs[u].tail<3>())).normalized();
+  }
+  (void)dt;
+  return contacts;
+}
+
+}  // namespace mcrsim

@@ -1,0 +1,57 @@
+#pragma once
+// Frictional contact of the rod with the environment meshes, as constraints on the free motion (paper Sec. II-B):
+//   1. detection: capsules of the rod's outer radius between nodes against the meshes' AABB tree;
+//   2. compliance: the Delassus matrix W = H A^-1 H^T from the factorised Newton matrix A of the free motion
+//      (one O(n) block-tridiagonal solve per contact direction);
+//   3. Coulomb friction: projected Gauss-Seidel on gaps (normal) and step displacements (tangential);
+//   4. correction: dq = A^-1 H^T lambda, so the corrected state closes every gap to `distance`.
+#include <Eigen/Core>
+#include <vector>
+
+#include "mcrsim/contact/collision_mesh.hpp"
+#include "mcrsim/rod/backward_euler.hpp"
+#include "mcrsim/rod/instrument.hpp"
+#include "mcrsim/rod/rod_state.hpp"
+
+namespace mcrsim {
+
+struct RodContactSettings {
+  double friction = 0.01;
+  double distance = 0.0;          // target gap between rod surface and wall, m
+  double alarm_distance = 2e-3;   // candidates are gathered within this gap, m
+  double sample_spacing = 1e-3;   // probe spacing along the rod's axis, m
+  int max_per_segment = 3;        // distinct wall directions kept per segment
+  double max_penetration = 2e-3;  // axis this far behind a wall still counts as penetrating it, m
+};
+
+struct RodContact {
+  int segment = 0;       // element (nodes segment, segment + 1)
+  double parameter = 0;  // along the element
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();   // wall point, m
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // into free space
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();   // on the rod, world, N
+  double normal_force = 0.0;                         // N
+  double gap = 0.0;                                  // before correction, m
+};
+
+class RodContactSolver {
+ public:
+  RodContactSolver(CollisionMesh mesh, RodContactSettings settings);
+
+  // Corrects `state` (free motion from `start` over one step) for the contacts found at it. `matrix` is the
+  // factorised Newton matrix of that free motion; `loads.prescribed` nodes do not move. Returns the contacts
+  // with their forces: A is in force units, so the multipliers are forces (N).
+  std::vector<RodContact> correct(const Rod& rod, const RodState& start, RodState& state,
+                                  const BlockTridiagonal& matrix, const StepLoads& loads, double dt);
+
+  const CollisionMesh& mesh() const { return mesh_; }
+  const RodContactSettings& settings() const { return settings_; }
+
+ private:
+  CollisionMesh mesh_;
+  RodContactSettings settings_;
+  std::vector<RodSegment> segments_;
+  std::vector<ContactCandidate> candidates_;
+};
+
+}  // namespace mcrsim

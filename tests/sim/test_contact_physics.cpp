@@ -1,0 +1,175 @@
+// Contact physics of the coupled rod: normal force balance, Coulomb friction, insertion without escape.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "contact_scenes.hpp"
+#include "mcrsim/contact/mesh_io.hpp"
+#include "mcrsim/contact/rod_contact.hpp"
+#include "mcrsim/field/uniform_field.hpp"
+#include "mcrsim/rod/backward_euler.hpp"
+#include "mcrsim/scene/scene.hpp"
+#include "mcrsim/sim/simulation.hpp"
+
+namespace mcrsim {
+namespace {
+
+using Eigen::Vector3d;
+
+SegmentSpec tube(double length, int elements, double young) {
+  SegmentSpec s;
+  s.length = length;
+  s.outer_diameter = 1.0e-3;
+  s.inner_diameter = 0.8e-3;
+  s.young_modulus = young;
+  s.elements = elements;
+  return s;
+}
+
+// A free rod (no prescribed node) lying on a floor, stepped with the same free-motion + contact sequence as the
+// simulation loop, with a constant axial pull at the tip.
+struct RodOnFloor {
+  explicit RodOnFloor(double friction, double pull)
+      : rod(discretize({tube(0.1, 20, 40e6)}, {})),
+        stepper(rod, [] {
+          StepperSettings s;
+          s.gravity = Vector3d(0, 0, -9.81);
+          s.rayleigh_stiffness = 0.0;
+          return s;
+        }()),
+        contact(CollisionMesh(load_mesh(test::write_stl("floor", test::floor_plate(5.0, 0.0))).mesh), [&] {
+          RodContactSettings s;
+          s.friction = friction;
+          return s;
+        }()) {
+    Pose base;
+    base.position = Vector3d(0, 0, rod.elements[0].outer_radius);
+    state = straight_state(rod, base);
+    loads.node_wrench.assign(static_cast<std::size_t>(rod.nodes()), Vector6d::Zero());
+    loads.node_wrench.back()[0] = pull;
+  }
+  double step(double dt) {
+    const RodState start = state;
+    stepper.step(state, dt, field, loads);
+    const auto contacts = contact.correct(rod, start, state, stepper.newton_matrix(), loads, dt);
+    for (std::size_t i = 0; i < state.position.size(); ++i) state.velocity[i] = (state.position[i] - start.position[i]) / dt;
+    double normal = 0.0;
+    friction_x = 0.0;
+    for (const RodContact& c : contacts) {
+      normal += c.normal_force;
+      friction_x += c.force.x();
+    }
+    return normal;
+  }
+  double mass() const {
+    double m = 0.0;
+    for (double mi : rod.node_mass) m += mi;
+    return m;
+  }
+  double mean_velocity_x() const {
+    double p = 0.0;
+    for (std::size_t i = 0; i < state.velocity.size(); ++i) p += rod.node_mass[i] * state.velocity[i].x();
+    return p / mass();
+  }
+  Rod rod;
+  BackwardEulerStepper stepper;
+  RodContactSolver contact;
+  UniformField field;
+  RodState state;
+  StepLoads loads;
+  double friction_x = 0.0;
+};
+
+TEST(ContactPhysics, RodOnAFloorCarriesItsWeight) {
+  RodOnFloor sim(0.1, 0.0);
+  double normal = 0.0;
+  for (int k = 0; k < 100; ++k) normal = sim.step(0.01);
+  const double weight = sim.mass() * 9.81;
+  std::printf("rod on a floor: total normal force %.6e N, weight %.6e N, error %.2e\n", normal, weight,
+              std::abs(normal - weight) / weight);
+  EXPECT_NEAR(normal, weight, 0.01 * weight);
+  for (const Vector3d& p : sim.state.position) EXPECT_GT(p.z(), sim.rod.elements[0].outer_radius * 0.95);
+}
+
+TEST(ContactPhysics, AxialPullBelowCoulombLimitDoesNotSlide) {
+  const double mu = 0.3;
+  RodOnFloor probe(mu, 0.0);
+  const double limit = mu * probe.mass() * 9.81;
+  RodOnFloor sim(mu, 0.7 * limit);
+  for (int k = 0; k < 50; ++k) sim.step(0.01);
+  const double x0 = sim.state.position[0].x();
+  for (int k = 0; k < 100; ++k) sim.step(0.01);
+  std::printf("pull 0.7 mu N: slid %.3e m in 1 s\n", sim.state.position[0].x() - x0);
+  EXPECT_LT(std::abs(sim.state.position[0].x() - x0), 1e-6);
+}
+
+TEST(ContactPhysics, AxialPullAboveCoulombLimitAcceleratesAtTheNetForce) {
+  const double mu = 0.3;
+  RodOnFloor probe(mu, 0.0);
+  const double m = probe.mass();
+  const double limit = mu * m * 9.81;
+  const double pull = 2.0 * limit;
+  RodOnFloor sim(mu, pull);
+  for (int k = 0; k < 20; ++k) sim.step(0.005);
+  const double v0 = sim.mean_velocity_x();
+  double normal = 0.0;
+  for (int k = 0; k < 100; ++k) normal = sim.step(0.005);
+  const double a = (sim.mean_velocity_x() - v0) / 0.5;
+  std::printf("sliding: normal force %.4e N vs weight %.4e N, friction %.4e N vs mu N %.4e N\n", normal, m * 9.81,
+              -sim.friction_x, mu * normal);
+  EXPECT_NEAR(-sim.friction_x, mu * normal, 1e-6 * mu * normal);
+  const double expected = (pull - limit) / m;
+  std::printf("pull 2 mu N: acceleration %.5f m/s^2, (F - mu N)/m = %.5f, error %.2e\n", a, expected,
+              std::abs(a - expected) / expected);
+  EXPECT_NEAR(a, expected, 0.02 * expected);
+}
+
+// Insertion through a curved tube (torus section) at the highest advancer speed: every free node stays in the
+// lumen (distance to the wall >= -5 % of the rod radius) at every step.
+TEST(ContactPhysics, InsertionThroughACurvedTubeStaysInTheLumen) {
+  const double R = 0.05, r = 2e-3, sweep = 1.4;
+  const auto mesh = test::write_stl("torus", test::torus_lumen(R, r, sweep, 120, 24));
+  const std::string scene_text = R"(
+name: torus-insertion
+time_step: 0.01
+contact: {friction: 0.05}
+instrument:
+  base: {position: [0, 0, 0], orientation: [0, 0, 0, 1]}
+  insertion: 0.005
+  segments:
+    - {length: 0.08, outer_diameter: 1.0e-3, inner_diameter: 0.8e-3, young_modulus: 200e6, elements: 40}
+environment:
+  - {mesh: )" + mesh.string() + R"(}
+)";
+  const Scene scene = parse_scene(YamlReader::from_string(scene_text, "torus.yaml"), ".");
+  const double speed = 0.05;  // m/s, 0.5 mm per step
+  Simulation sim(scene, InputSchedule::from_fields({0.0}, {Vector3d::Zero()}));
+  // Insertion speed comes from the inputs; build them with a speed column.
+  const auto inputs_path = std::filesystem::temp_directory_path() / "torus_inputs.csv";
+  std::ofstream(inputs_path) << "t,bx,by,bz,insertion_speed\n0,0,0,0," << speed << "\n";
+  Simulation run(scene, InputSchedule::load(inputs_path));
+  const double rod_radius = 0.5e-3;
+  double worst = 1.0;
+  const int steps = static_cast<int>(0.06 / (speed * 0.01));
+  for (int k = 0; k < steps; ++k) {
+    run.step();
+    const double outside = run.rod().total_length() - run.inserted_length();
+    for (int i = 0; i < run.rod().nodes(); ++i) {
+      if (run.rod().arc_length[static_cast<std::size_t>(i)] <= outside) continue;
+      const Vector3d p = run.state().position[static_cast<std::size_t>(i)];
+      const Vector3d from_centre = p - Vector3d(0, R, 0);
+      const double ring = std::hypot(from_centre.x(), from_centre.y()) - R;
+      const double wall_gap = r - std::hypot(ring, p.z()) - rod_radius;  // rod surface to the true torus wall
+      worst = std::min(worst, wall_gap / rod_radius);
+    }
+  }
+  std::printf("torus insertion: %.1f mm inserted, worst gap %.3f rod radii, contacts/step %.2f\n",
+              1e3 * run.inserted_length(), worst, static_cast<double>(run.totals().contacts) / steps);
+  EXPECT_GT(worst, -0.05);
+  EXPECT_GT(run.inserted_length(), 0.06);
+  // the tip followed the bend
+  EXPECT_GT(run.state().position.back().y(), 0.01);
+}
+
+}  // namespace
+}  // namespace mcrsim
