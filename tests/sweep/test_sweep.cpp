@@ -58,8 +58,10 @@ TEST(Sweep, ParallelRunsEqualSerialRunsBitForBit) {
   const auto scene = test::write_file(dir / "scene.yaml", test::kCantileverScene);
   const auto inputs = test::write_file(dir / "inputs.csv",
                                        "t,bx,by,bz,insertion_speed\n0,0.02,0,0,0\n0.5,0,0.02,0,0\n1.0,-0.0141,0.0141,0,0\n");
-  const std::vector<SweepParameter> parameters{parse_sweep_parameter("instrument.segments[1].length=0.014,0.034,0.054")};
-  SweepOptions serial{scene, parameters, inputs, 1.0, 1, dir / "serial"};
+  // Coarse distal elements keep the test quick under sanitizers.
+  const std::vector<SweepParameter> parameters{parse_sweep_parameter("instrument.segments[1].length=0.014,0.034,0.054"),
+                                               parse_sweep_parameter("instrument.segments[1].node_density=150")};
+  SweepOptions serial{scene, parameters, inputs, 0.6, 1, dir / "serial"};
   SweepOptions parallel = serial;
   parallel.jobs = 3;
   parallel.out = dir / "parallel";
@@ -74,7 +76,7 @@ TEST(Sweep, ParallelRunsEqualSerialRunsBitForBit) {
   ASSERT_EQ(b.size(), 3u);
   for (std::size_t i = 0; i < a.size(); ++i) {
     ASSERT_TRUE(a[i].result.finished()) << a[i].result.error;
-    EXPECT_EQ(a[i].result.steps, 50);
+    EXPECT_EQ(a[i].result.steps, 30);
     EXPECT_EQ(a[i].design.folder, b[i].design.folder);
     for (const char* file : {"tip.csv", "shapes.csv", "inputs_applied.csv"}) {
       const std::string x = test::read_bytes(serial.out / a[i].design.folder / file);
@@ -95,15 +97,16 @@ TEST(Sweep, ParallelRunsEqualSerialRunsBitForBit) {
     for (std::string c; std::getline(s, c, ',');) cells.back().push_back(c);
   }
   ASSERT_EQ(cells.size(), 4u);
-  ASSERT_GE(cells[2].size(), 14u);
+  ASSERT_GE(cells[2].size(), 16u);
   EXPECT_EQ(cells[0][0], "instrument.segments[1].length");
-  EXPECT_EQ(cells[0][2], "tip_x");
-  EXPECT_EQ(cells[0][9], "tip_path_length");
+  EXPECT_EQ(cells[0][1], "instrument.segments[1].node_density");
+  EXPECT_EQ(cells[0][3], "tip_x");
+  EXPECT_EQ(cells[0][10], "tip_path_length");
   EXPECT_EQ(cells[2][0], "0.034");
-  EXPECT_EQ(cells[2][1], "finished");
-  EXPECT_NEAR(std::stod(cells[2][2]), a[1].result.tip_position.x(), 1e-12);
-  EXPECT_NEAR(std::stod(cells[2][9]), a[1].result.tip_path_length, 1e-12);
-  EXPECT_EQ(cells[2][14], "segments1.length=0.034");
+  EXPECT_EQ(cells[2][2], "finished");
+  EXPECT_NEAR(std::stod(cells[2][3]), a[1].result.tip_position.x(), 1e-12);
+  EXPECT_NEAR(std::stod(cells[2][10]), a[1].result.tip_path_length, 1e-12);
+  EXPECT_EQ(cells[2][15], "segments1.length=0.034+segments1.node_density=150");
 }
 
 // Closed form: a uniform field b (along +y) on a tip dipole m puts a pure couple M = m b cos(theta) on a
@@ -142,7 +145,8 @@ ArcReference magnet_cantilever(double distal_length) {
 TEST(Sweep, LongerSoftDistalSegmentDeflectsAsTheClosedFormSays) {
   const auto dir = test::fresh_dir("");
   const auto scene = test::write_file(dir / "scene.yaml", test::kCantileverScene);
-  SweepOptions o{scene, {parse_sweep_parameter("instrument.segments[1].length=0.014,0.034,0.054")}, {}, {}, 2, dir / "out"};
+  // 1.2 s: the damped rod has settled to 1e-9 m by 1 s.
+  SweepOptions o{scene, {parse_sweep_parameter("instrument.segments[1].length=0.014,0.034,0.054")}, {}, 1.2, 2, dir / "out"};
   const auto rows = run_sweep(o);
   ASSERT_EQ(rows.size(), 3u);
   double previous = 0.0;
@@ -164,7 +168,7 @@ TEST(Sweep, LongerSoftDistalSegmentDeflectsAsTheClosedFormSays) {
 TEST(Sweep, PlotsTheDesignsSideBySide) {
   const auto dir = test::fresh_dir("");
   const auto scene = test::write_file(dir / "scene.yaml", test::kCantileverScene);
-  SweepOptions o{scene, {parse_sweep_parameter("instrument.segments[1].young_modulus=40e6,170e6")}, {}, 0.2, 2, dir / "out"};
+  SweepOptions o{scene, {parse_sweep_parameter("instrument.segments[1].young_modulus=40e6,170e6")}, {}, 0.1, 2, dir / "out"};
   run_sweep(o);
   const std::string why = plot_sweep(o.out);
   if (why.find("matplotlib") != std::string::npos || why.find("cannot run") != std::string::npos) {

@@ -124,13 +124,13 @@ TEST(VtkExport, MeshRoundTrip) {
 TEST(VtkExport, ARecordedRunGivesOneFilePerRecordedStep) {
   const auto dir = test::fresh_dir("");
   const Scene scene = load_scene(test::write_file(dir / "scene.yaml", test::kCantileverScene));
-  const RunPlan plan = plan_run(scene, std::nullopt, 0.5);  // 25 steps, shapes every 10: steps 0, 10, 20, 25
+  const RunPlan plan = plan_run(scene, std::nullopt, 0.3);  // 15 steps, shapes every 10: steps 0, 10 and the final 15
   const RunResult run = run_scene(scene, plan.inputs, plan.duration, dir / "run");
   ASSERT_TRUE(run.finished()) << run.error;
   const VtkExport result = export_run_vtk(dir / "run", dir / "vtk");
-  EXPECT_EQ(result.frames, 4u);
+  EXPECT_EQ(result.frames, 3u);
   XMLDocument doc;
-  const XMLElement* piece = piece_of(doc, dir / "vtk" / "shapes" / "shape_000025.vtp");
+  const XMLElement* piece = piece_of(doc, dir / "vtk" / "shapes" / "shape_000015.vtp");
   ASSERT_NE(piece, nullptr);
   const std::vector<double> points = numbers(piece->FirstChildElement("Points")->FirstChildElement("DataArray"));
   ASSERT_EQ(points.size(), static_cast<std::size_t>(3 * piece->IntAttribute("NumberOfPoints")));
