@@ -58,3 +58,22 @@ inline std::vector<Triangle> torus_lumen(double R, double r, double sweep, int a
 }
 
 }  // namespace mcrsim::test
+
+namespace mcrsim::test {
+
+// A square wall x = position with normal -x (free space at smaller x).
+inline std::vector<Triangle> wall_facing_minus_x(double position, double half) {
+  const Eigen::Vector3d p0(position, -half, -half), p1(position, half, -half), p2(position, half, half),
+      p3(position, -half, half);
+  return {{p0, p2, p1}, {p0, p3, p2}};
+}
+
+// A square ceiling z = height, normal -z (free space below).
+inline std::vector<Triangle> ceiling_plate(double half, double height) {
+  const Eigen::Vector3d p0(-half, -half, height), p1(half, -half, height), p2(half, half, height), p3(-half, half, height);
+  return {{p0, p2, p1}, {p0, p3, p2}};
+}
+
+inline std::string shared_data_dir() { return MCRSIM_SHARED_DIR "/data"; }
+
+}  // namespace mcrsim::test

@@ -271,6 +271,12 @@ StepStats BackwardEulerStepper::step(RodState& state, double dt, const MagneticF
   return stats;
 }
 
+const std::vector<Vector6d>& BackwardEulerStepper::residual_at(const RodState& start, const RodState& state, double dt,
+                                                               const MagneticField& field, const StepLoads& loads) {
+  assemble(start, state, dt, field, loads, false, trial_residual_, trial_matrix_);
+  return trial_residual_;
+}
+
 RodEnergy BackwardEulerStepper::energy(const RodState& state, const MagneticField& field) const {
   RodEnergy e;
   for (std::size_t a = 0; a + 1 < state.position.size(); ++a) {

@@ -74,6 +74,10 @@ class BackwardEulerStepper {
   // at prescribed nodes it is the generalised force the support exerts on the rod.
   const BlockTridiagonal& newton_matrix() const { return matrix_; }
   const std::vector<Vector6d>& last_residual() const { return residual_; }
+  // The residual of the step from `start` to `state` (e.g. after contact corrections): at prescribed nodes it is
+  // the support's reaction.
+  const std::vector<Vector6d>& residual_at(const RodState& start, const RodState& state, double dt,
+                                           const MagneticField& field, const StepLoads& loads);
   const Rod& rod() const { return rod_; }
   const StepperSettings& settings() const { return settings_; }
 

@@ -118,6 +118,17 @@ void Simulation::solve_step(double dt, int depth) {
       state_.angular_velocity[i] = so3::log(start.orientation[i].conjugate() * state_.orientation[i]) / dt;
     }
   }
+  // The advancer's force: the axial reaction of the prescribed nodes at the corrected state (contact forces
+  // pushing back on the instrument included).
+  if (advancer_) {
+    const std::vector<Vector6d>& residual =
+        contacts_.empty() ? stepper_->last_residual() : stepper_->residual_at(start, state_, dt, *scene_.emns, loads_);
+    const Eigen::Vector3d axis = scene_.instrument.base.orientation * Eigen::Vector3d::UnitX();
+    advancer_force_ = 0.0;
+    for (const PrescribedNode& p : loads_.prescribed) {
+      advancer_force_ += residual[static_cast<std::size_t>(p.node)].head<3>().dot(axis);
+    }
+  }
 }
 
 void Simulation::step() {
@@ -137,13 +148,6 @@ void Simulation::step() {
   ++totals_.steps;
   totals_.contacts += static_cast<long>(contacts_.size());
   for (const RodContact& c : contacts_) totals_.max_contact_force = std::max(totals_.max_contact_force, c.force.norm());
-
-  // The advancer's force: the axial reaction of the prescribed nodes.
-  const Eigen::Vector3d axis = scene_.instrument.base.orientation * Eigen::Vector3d::UnitX();
-  advancer_force_ = 0.0;
-  for (const PrescribedNode& p : loads_.prescribed) {
-    advancer_force_ += stepper_->last_residual()[static_cast<std::size_t>(p.node)].head<3>().dot(axis);
-  }
 
   // 8. Divergence watch: a finite state that stays near the instrument's reach.
   const double reach = 10.0 * rod_.total_length() + 1.0;

@@ -1,0 +1,161 @@
+// Longer contact scenarios: a blocked tip under a pushing advancer, a steered run between two plates, and runs in
+// the shared real meshes (skipped, with a message, when ../shared is absent).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "contact_scenes.hpp"
+#include "mcrsim/contact/collision_mesh.hpp"
+#include "mcrsim/contact/mesh_io.hpp"
+#include "mcrsim/scene/scene.hpp"
+#include "mcrsim/sim/simulation.hpp"
+
+namespace mcrsim {
+namespace {
+
+using Eigen::Vector3d;
+
+std::filesystem::path write_inputs(const std::string& name, const std::string& rows) {
+  const auto path = std::filesystem::temp_directory_path() / (name + ".csv");
+  std::ofstream(path) << "t,bx,by,bz,insertion_speed\n" << rows;
+  return path;
+}
+
+Scene scene_from(const std::string& text) { return parse_scene(YamlReader::from_string(text, "test.yaml"), "."); }
+
+// Smallest signed distance (axis to wall, > 0 in free space) of the nodes through the entry point, in rod radii
+// beyond the rod's own radius: < 0 means the rod's surface is in the wall.
+double worst_surface_gap(const Simulation& sim, const CollisionMesh& mesh, double rod_radius) {
+  double worst = 1e9;
+  const double outside = sim.rod().total_length() - sim.inserted_length();
+  for (int i = 0; i < sim.rod().nodes(); ++i) {
+    if (sim.rod().arc_length[static_cast<std::size_t>(i)] <= outside + 1e-9) continue;
+    const ClosestPoint c = mesh.closest_point(sim.state().position[static_cast<std::size_t>(i)]);
+    worst = std::min(worst, (c.signed_distance - rod_radius) / rod_radius);
+  }
+  return worst;
+}
+
+TEST(ContactScenarios, BlockedTipBucklesTheProximalPartAndStoresEnergy) {
+  const auto wall = test::write_stl("blocking_wall", test::wall_facing_minus_x(0.04, 0.2));
+  const Scene scene = scene_from(R"(
+time_step: 0.02
+contact: {friction: 0.1}
+instrument:
+  insertion: 0.035
+  segments:
+    - {length: 0.2, outer_diameter: 1.0e-3, inner_diameter: 0.8e-3, young_modulus: 200e6, elements: 40}
+environment:
+  - {mesh: )" + wall.string() + ", pose: {orientation: [0, 0, 0.0871557427476582, 0.9961946980917455]}}\n");
+  // The wall is turned 10 degrees about z so that the blocked tip is pushed sideways and the rod buckles.
+  Simulation sim(scene, InputSchedule::load(write_inputs("blocked", "0,0,0,0,0.01\n")));
+  MeshPlacement turned;
+  turned.orientation = Eigen::Quaterniond(0.9961946980917455, 0, 0, 0.0871557427476582);
+  const CollisionMesh mesh(load_mesh(wall, turned).mesh);
+  double first_force = 0.0, first_energy = 0.0, worst = 1e9, peak_force = 0.0, free_force = 0.0;
+  for (int k = 0; k < 150; ++k) {
+    sim.step();
+    if (k == 10) free_force = sim.advancer_force();  // before the tip reaches the wall
+    peak_force = std::max(peak_force, sim.advancer_force());
+    worst = std::min(worst, worst_surface_gap(sim, mesh, 0.5e-3));
+    for (const Vector3d& p : sim.state().position) ASSERT_TRUE(p.allFinite());
+    if (k == 30) {
+      first_force = sim.advancer_force();
+      first_energy = sim.energy().elastic;
+    }
+  }
+  const double lateral = [&] {
+    double m = 0.0;
+    for (const Vector3d& p : sim.state().position) m = std::max(m, std::hypot(p.y(), p.z()));
+    return m;
+  }();
+  std::printf("blocked tip: advancer force free %.2e N, blocked %.4f, peak %.4f, final %.4f N, elastic energy %.3e -> %.3e J, buckle %.1f mm, worst gap %.3f radii\n",
+              free_force, first_force, peak_force, sim.advancer_force(), first_energy, sim.energy().elastic, 1e3 * lateral, worst);
+  EXPECT_GT(peak_force, 100.0 * std::abs(free_force));  // the blocked tip loads the advancer
+  EXPECT_GT(sim.energy().elastic, 2.0 * first_energy);
+  EXPECT_GT(lateral, 2e-3);  // the pushed part bowed out sideways
+  EXPECT_GT(worst, -0.05);   // never through the wall
+}
+
+TEST(ContactScenarios, SteeredRunStaysBetweenTwoPlates) {
+  // A 4 mm channel: floor z = 0 and ceiling z = 4 mm; the instrument enters at mid-height and is steered.
+  const auto floor = test::write_stl("channel_floor", test::floor_plate(0.3, 0.0));
+  const auto ceiling = test::write_stl("channel_ceiling", test::ceiling_plate(0.3, 4e-3));
+  const Scene scene = scene_from(R"(
+time_step: 0.02
+gravity: [0, 0, -9.81]
+contact: {friction: 0.05}
+emns: {type: uniform}
+instrument:
+  base: {position: [0, 0, 0.002], orientation: [0, 0, 0, 1]}
+  insertion: 0.03
+  segments:
+    - {length: 0.3, outer_diameter: 1.0e-3, inner_diameter: 0.8e-3, young_modulus: 600e6, node_density: 115}
+    - {length: 0.05, outer_diameter: 1.0e-3, inner_diameter: 0.8e-3, young_modulus: 40e6, elements: 7}
+  magnets:
+    - {at: 0.0, length: 4e-3, outer_diameter: 1.33e-3, inner_diameter: 0.86e-3, remanence: 1.45}
+environment:
+  - {mesh: )" + floor.string() + R"(}
+  - {mesh: )" + ceiling.string() + "}\n");
+  Simulation sim(scene, InputSchedule::load(write_inputs("steered", "0,0,0.02,0.01,0.01\n3,0,-0.02,-0.01,0.01\n6,0.02,0,0.01,0.0\n")));
+  double zmin = 1.0, zmax = -1.0, steered = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    sim.step();
+    steered = std::max(steered, std::abs(sim.state().position.back().y()));
+    const double outside = sim.rod().total_length() - sim.inserted_length();
+    for (int i = 0; i < sim.rod().nodes(); ++i) {
+      if (sim.rod().arc_length[static_cast<std::size_t>(i)] <= outside) continue;
+      zmin = std::min(zmin, sim.state().position[static_cast<std::size_t>(i)].z());
+      zmax = std::max(zmax, sim.state().position[static_cast<std::size_t>(i)].z());
+    }
+  }
+  std::printf("channel: node heights %.4f .. %.4f mm (rod radius 0.5 mm), tip steered up to %.1f mm sideways\n",
+              1e3 * zmin, 1e3 * zmax, 1e3 * steered);
+  EXPECT_GT(zmin, 0.5e-3 * 0.95);
+  EXPECT_LT(zmax, 4e-3 - 0.5e-3 * 0.95);
+  EXPECT_GT(steered, 5e-3);  // the field steered the tip sideways
+}
+
+TEST(ContactScenarios, ThirtySecondInsertionIntoTheSharedAorta) {
+  const std::string mesh = test::shared_data_dir() + "/meshes/J2-Naviworks.stl";
+  if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "needs " << mesh << " (../shared is absent)";
+  // Entry of the reference simulator's example: (-75, -1, -20) mm heading (0.707, 0, 0.707); 2 cm inserted
+  // (straight) at the start, then 1 cm/s;
+  // the AA medium instrument of Table I (0.6 nodes/cm proximal, 6 distal nodes, mu 0.02).
+  const Scene scene = scene_from(R"(
+time_step: 0.02
+contact: {friction: 0.02}
+instrument:
+  base: {position: [-0.075, -0.001, -0.020], orientation: [0, -0.3826834323650898, 0, 0.9238795325112867]}
+  insertion: 0.02
+  segments:
+    - {length: 0.6, outer_diameter: 1.33e-3, inner_diameter: 0.8e-3, young_modulus: 170e6, node_density: 60}
+    - {length: 0.034, outer_diameter: 1.33e-3, inner_diameter: 0.8e-3, young_modulus: 21e6, elements: 5}
+  magnets:
+    - {at: 0.0, length: 4e-3, outer_diameter: 1.33e-3, inner_diameter: 0.8e-3, remanence: 1.45}
+    - {at: 0.034, length: 4e-3, outer_diameter: 1.33e-3, inner_diameter: 0.8e-3, remanence: 1.45}
+environment:
+  - {mesh: )" + mesh + ", scale: 0.001, flip_normals: true}\n");
+  Simulation sim(scene, InputSchedule::load(write_inputs("aorta", "0,0,0,0,0.01\n")));
+  MeshPlacement placement;
+  placement.scale = 0.001;
+  placement.flip_normals = true;
+  const CollisionMesh collision(load_mesh(mesh, placement).mesh);
+  double worst = 1e9;
+  for (int k = 0; k < 1500; ++k) {
+    sim.step();
+    worst = std::min(worst, worst_surface_gap(sim, collision, 0.665e-3));
+  }
+  std::printf("aorta: inserted %.3f m, tip at [%.1f %.1f %.1f] mm, worst surface gap %.3f radii, %.2f contacts/step, "
+              "max contact force %.3f N\n",
+              sim.inserted_length(), 1e3 * sim.state().position.back().x(), 1e3 * sim.state().position.back().y(),
+              1e3 * sim.state().position.back().z(), worst,
+              static_cast<double>(sim.totals().contacts) / static_cast<double>(sim.totals().steps),
+              sim.totals().max_contact_force);
+  EXPECT_GT(worst, -1.0);  // the axis never leaves the lumen
+  EXPECT_NEAR(sim.inserted_length(), 0.02 + 0.30, 1e-9);
+}
+
+}  // namespace
+}  // namespace mcrsim
