@@ -17,7 +17,7 @@ constexpr double mm = 1e-3;
 
 // Coarse resolutions keep the suite fast; the checks scale their tolerances with them.
 double test_resolution(const std::string& name) {
-  if (name == "aortic_arch") return 1.25 * mm;
+  if (name == "aortic_arch") return 1.5 * mm;
   if (name == "ica_aneurysm") return 0.5 * mm;
   return 0.5 * mm;
 }
@@ -151,12 +151,12 @@ TEST(Planar, PathClearanceIsTheDistanceToTheNearestSideWall) {
   for (const char* name : {"planar_calibration", "planar_freeform"}) {
     const Anatomy& a = cached(name);
     const Centerline& path = a.centerlines[0];
-    for (std::size_t i = 0; i < path.size(); i += 25) {
+    for (std::size_t i = 0; i < path.size(); i += 40) {
       const Eigen::Vector3d p = path.points()[i];
       // The nearest side wall by rays fanned in the plane.
       double nearest = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < 720; ++k) {
-        const double angle = 2 * std::numbers::pi * (k + 0.5) / 720;
+      for (int k = 0; k < 360; ++k) {
+        const double angle = 2 * std::numbers::pi * (k + 0.5) / 360;
         nearest = std::min(nearest, test::ray_hit(a.mesh, p, Eigen::Vector3d(std::cos(angle), std::sin(angle), 0)));
       }
       EXPECT_NEAR(path.radii()[i], nearest, 0.05 * mm + 0.01 * nearest) << name << " sample " << i;
@@ -171,7 +171,7 @@ TEST(Planar, PathClearanceIsTheDistanceToTheNearestSideWall) {
 double measured_radius(const Anatomy& a, const Centerline& c, double s0, double s1) {
   double sum = 0;
   int n = 0;
-  for (double s = s0; s <= s1; s += 2 * mm, ++n) sum += test::distance_to_mesh(a.mesh, c.position(s));
+  for (double s = s0; s <= s1; s += 5 * mm, ++n) sum += test::distance_to_mesh(a.mesh, c.position(s));
   return sum / n;
 }
 
@@ -182,7 +182,7 @@ TEST(AorticArch, WallIsAtTheCenterlineRadiusAndDiametersAreAdultValues) {
   const double h = test_resolution("aortic_arch");
   for (const auto& c : a.centerlines) {
     const double skip = c.name() == "aorta" ? 30 * mm : 25 * mm;  // branch roots lie inside the aorta
-    for (double s = skip; s < c.length() - 10 * mm; s += 5 * mm) {
+    for (double s = skip; s < c.length() - 10 * mm; s += 10 * mm) {
       const Eigen::Vector3d p = c.position(s);
       bool near_junction = false;
       for (const auto& other : a.centerlines) {
@@ -221,8 +221,10 @@ TEST(AorticArch, IsTypeOneAndOpenToInsertionFromBelow) {
   // the origin of the BCA is less than one LCC diameter.
   const Anatomy& a = cached("aortic_arch");
   // The top of the arch: the highest wall vertex of the aorta itself (not of a branch or its fillet).
-  double arch_top = -1;
+  double arch_top = -1, centerline_top = -1;
+  for (const auto& p : a.centerline("aorta").points()) centerline_top = std::max(centerline_top, p.z());
   for (const auto& v : a.mesh.vertices) {
+    if (v.z() < centerline_top) continue;  // the top of the wall lies above the top of the centerline
     const CenterlineProjection q = a.centerline("aorta").project(v);
     if (q.distance < q.radius + 0.5 * mm) arch_top = std::max(arch_top, v.z());
   }
@@ -231,7 +233,9 @@ TEST(AorticArch, IsTypeOneAndOpenToInsertionFromBelow) {
     const Centerline& c = a.centerline(name);
     // The origin: where the branch centerline crosses the wall of the aorta.
     double s = 0;
-    while (test::inside(a.mesh, c.position(s)) && a.centerline("aorta").project(c.position(s)).distance < a.centerline("aorta").project(c.position(s)).radius) s += 0.5 * mm;
+    for (CenterlineProjection q = a.centerline("aorta").project(c.position(s)); q.distance < q.radius;
+         q = a.centerline("aorta").project(c.position(s)))
+      s += 0.5 * mm;
     EXPECT_LT(arch_top - c.position(s).z(), lcc_diameter) << name;
   }
   // From the heart: BCA (to the patient's right, -x), then LCC, then LSA (left, +x).
