@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/field/emns_factory.hpp"
 
@@ -97,6 +98,7 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
   }
 
   const YamlReader instrument = root.map("instrument");
+  scene.base_given = instrument.has("base");
   scene.instrument.base = instrument.pose("base");
   for (const YamlReader& seg : instrument.sequence_of_maps("segments")) {
     scene.instrument.segments.push_back(parse_segment(seg));
@@ -126,7 +128,11 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
 
   for (const YamlReader& env : root.optional_sequence_of_maps("environment")) {
     EnvironmentMesh m;
-    m.mesh = scene_dir / env.string("mesh");
+    if (env.has("anatomy")) {
+      m.anatomy = env.choice("anatomy", anatomy::anatomy_names(), "");
+    } else {
+      m.mesh = scene_dir / env.string("mesh");
+    }
     m.scale = env.number("scale", 1.0, Range{1e-9, 1e3, "a scale factor to metres (0.001 for millimetres)"});
     m.pose = env.pose("pose");
     m.flip_normals = env.boolean("flip_normals", false);
@@ -134,6 +140,12 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
     scene.environment.push_back(m);
   }
   if (root.has("inputs")) scene.inputs = scene_dir / root.string("inputs");
+  if (const auto task = root.optional_map("task")) {
+    scene.anatomy = task->choice("anatomy", anatomy::anatomy_names(), "");
+    scene.target = task->string("target", "");
+    task->finish();
+    scene.environment.push_back(EnvironmentMesh{{}, scene.anatomy, 1.0, Pose{}, false});
+  }
   root.finish();
   return scene;
 }

@@ -21,7 +21,8 @@ struct ContactSpec {
 };
 
 struct EnvironmentMesh {
-  std::filesystem::path mesh;  // resolved against the scene's folder
+  std::filesystem::path mesh;  // resolved against the scene's folder; empty for a generated anatomy
+  std::string anatomy;         // name of a generated anatomy (planar_calibration, aortic_arch, ...) instead of a file
   double scale = 1.0;          // to metres
   Pose pose;
   bool flip_normals = false;
@@ -45,6 +46,10 @@ struct Scene {
   InstrumentSpec instrument;
   StepperSettings solver;  // tolerances, damping and gravity
   std::vector<EnvironmentMesh> environment;
+  // Task: a generated anatomy whose entry pose is the default base, and a named target region of it.
+  std::string anatomy;
+  std::string target;
+  bool base_given = false;
   std::optional<std::filesystem::path> inputs;
   int shape_every = 10;  // steps between recorded shapes
   std::shared_ptr<Emns> emns;

@@ -88,7 +88,17 @@ void RunRecorder::finish(const Simulation& sim, double wall_time, const std::str
   j["final_tip"] = {{"position", {tip.x(), tip.y(), tip.z()}}, {"direction", {direction.x(), direction.y(), direction.z()}}};
   j["max_contact_force"] = sim.totals().max_contact_force;
   j["contacts_per_step"] = steps > 0 ? static_cast<double>(sim.totals().contacts) / static_cast<double>(steps) : 0.0;
+  j["mean_contact_force"] = steps > 0 ? sim.totals().contact_force_sum / static_cast<double>(steps) : 0.0;
+  j["max_total_contact_force"] = sim.totals().max_total_contact_force;
   j["inserted_length"] = sim.inserted_length();
+  j["max_advancer_force"] = sim.totals().max_advancer_force;
+  j["tip_path_length"] = sim.totals().tip_path_length;
+  if (sim.has_target()) {
+    j["task"] = {{"anatomy", sim.scene().anatomy},
+                 {"target", sim.scene().target},
+                 {"target_reached", sim.tip_in_target()},
+                 {"first_reached_time", sim.first_reached() >= 0.0 ? nlohmann::json(sim.first_reached()) : nlohmann::json(nullptr)}};
+  }
   j["nodes"] = sim.rod().nodes();
   j["newton_iterations_per_step"] = steps > 0 ? static_cast<double>(sim.totals().newton_iterations) / static_cast<double>(steps) : 0.0;
   j["retried_substeps"] = sim.totals().substeps;

@@ -4,6 +4,7 @@
 #include <span>
 #include <sstream>
 
+#include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/contact/mesh_io.hpp"
 #include "mcrsim/contact/swept_check.hpp"
 #include "mcrsim/core/error.hpp"
@@ -17,10 +18,15 @@ constexpr int kMaxTunnellingHalvings = 4;
 constexpr int kContactPasses = 3;
 constexpr double kPenetrationTolerance = 1e-6;  // m
 
-std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& rod) {
+std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& rod,
+                                               const std::optional<anatomy::Anatomy>& generated) {
   if (scene.environment.empty()) return nullptr;
   TriangleMesh all;
   for (const EnvironmentMesh& env : scene.environment) {
+    if (!env.anatomy.empty()) {
+      append_mesh(all, generated && generated->name == env.anatomy ? generated->mesh : anatomy::generate(env.anatomy).mesh);
+      continue;
+    }
     MeshPlacement placement;
     placement.scale = env.scale;
     placement.position = env.pose.position;
@@ -43,16 +49,32 @@ Simulation::Simulation(const Scene& scene, InputSchedule inputs)
     : scene_(scene),
       inputs_(std::move(inputs)),
       rod_(discretize(scene.instrument.segments, scene.instrument.magnets)) {
+  // A task's anatomy gives the default entry pose and the target region.
+  std::optional<anatomy::Anatomy> generated;
+  if (!scene_.anatomy.empty()) {
+    generated = anatomy::generate(scene_.anatomy);
+    if (!scene_.base_given) scene_.instrument.base = generated->entry;
+    if (!scene_.target.empty()) {
+      try {
+        target_ = generated->target(scene_.target);
+      } catch (const std::out_of_range&) {
+        std::string names;
+        for (const anatomy::Target& t : generated->targets) names += (names.empty() ? "" : ", ") + t.name();
+        throw InputError(scene_.file.string(), "task.target", "expected a target of " + scene_.anatomy + " (" + names + ")");
+      }
+    }
+  }
   const double total = rod_.total_length();
   advancer_ = scene.instrument.insertion.has_value();
   inserted_ = advancer_ ? *scene.instrument.insertion : total;
   // Straight along the insertion line, the inserted length inside (beyond the entry point).
-  Pose line = scene.instrument.base;
+  Pose line = scene_.instrument.base;
   line.position -= (total - inserted_) * (line.orientation * Eigen::Vector3d::UnitX());
   state_ = straight_state(rod_, line);
   stepper_ = std::make_unique<BackwardEulerStepper>(rod_, scene.solver);
-  contact_ = make_contact(scene_, rod_);
+  contact_ = make_contact(scene_, rod_, generated);
   prescribe_outside_nodes();
+  previous_tip_ = state_.position.back();
   command_ = inputs_.at(0.0);
   scene_.emns->command(command_.field, distal_magnet_position());
 }
@@ -128,6 +150,7 @@ void Simulation::solve_step(double dt, int depth) {
     for (const PrescribedNode& p : loads_.prescribed) {
       advancer_force_ += residual[static_cast<std::size_t>(p.node)].head<3>().dot(axis);
     }
+    totals_.max_advancer_force = std::max(totals_.max_advancer_force, std::abs(advancer_force_));
   }
 }
 
@@ -146,8 +169,18 @@ void Simulation::step() {
   solve_step(dt, 0);
   time_ += dt;
   ++totals_.steps;
+  const Eigen::Vector3d tip = state_.position.back();
+  totals_.tip_path_length += (tip - previous_tip_).norm();
+  previous_tip_ = tip;
+  if (target_ && first_reached_ < 0.0 && target_->contains(tip)) first_reached_ = time_;
   totals_.contacts += static_cast<long>(contacts_.size());
-  for (const RodContact& c : contacts_) totals_.max_contact_force = std::max(totals_.max_contact_force, c.force.norm());
+  double total_force = 0.0;
+  for (const RodContact& c : contacts_) {
+    totals_.max_contact_force = std::max(totals_.max_contact_force, c.force.norm());
+    total_force += c.force.norm();
+  }
+  totals_.contact_force_sum += total_force;
+  totals_.max_total_contact_force = std::max(totals_.max_total_contact_force, total_force);
 
   // 8. Divergence watch: a finite state that stays near the instrument's reach.
   const double reach = 10.0 * rod_.total_length() + 1.0;

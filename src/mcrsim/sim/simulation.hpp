@@ -5,6 +5,7 @@
 #include <optional>
 #include <vector>
 
+#include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/contact/rod_contact.hpp"
 #include "mcrsim/rod/backward_euler.hpp"
 #include "mcrsim/rod/instrument.hpp"
@@ -20,6 +21,10 @@ struct SimulationTotals {
   long substeps = 0;          // steps beyond one per time step, from retries with smaller steps
   long contacts = 0;          // contacts summed over steps
   double max_contact_force = 0.0;  // largest single contact force, N
+  double max_total_contact_force = 0.0;  // largest sum of contact forces in one step, N
+  double contact_force_sum = 0.0;        // sum over steps of each step's total contact force, N
+  double max_advancer_force = 0.0;       // N
+  double tip_path_length = 0.0;          // m
 };
 
 class Simulation {
@@ -47,6 +52,11 @@ class Simulation {
   double advancer_force() const { return advancer_force_; }
   const std::vector<RodContact>& contacts() const { return contacts_; }
 
+  // Task: the target region of the scene's anatomy, and when the tip first entered it (negative: not yet).
+  bool has_target() const { return target_.has_value(); }
+  bool tip_in_target() const { return target_ && target_->contains(state_.position.back()); }
+  double first_reached() const { return first_reached_; }
+
  private:
   void prescribe_outside_nodes();
   void solve_step(double dt, int depth);
@@ -65,6 +75,9 @@ class Simulation {
   double advancer_force_ = 0.0;
   std::vector<RodContact> contacts_;
   SimulationTotals totals_;
+  std::optional<anatomy::Target> target_;
+  double first_reached_ = -1.0;
+  Eigen::Vector3d previous_tip_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace mcrsim
