@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 if [ "${1:-}" = "--sanitize" ]; then
   dir=build-sanitize
-  flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DMCRSIM_SANITIZE=ON -DMCRSIM_BUILD_BENCHMARKS=OFF)
+  flags=(-DCMAKE_BUILD_TYPE=Release -DMCRSIM_SANITIZE=ON -DMCRSIM_BUILD_BENCHMARKS=OFF)
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 else
   dir=build
