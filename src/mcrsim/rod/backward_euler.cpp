@@ -34,6 +34,25 @@ double increment_norm(const std::vector<Vector6d>& increment, double length_scal
   return norm;
 }
 
+// Index of the last node of the leading run of prescribed nodes (0 when node 0 is free or alone).
+int leading_prescribed(const StepLoads& loads) {
+  int first = 0;
+  bool found = true;
+  while (found) {
+    found = false;
+    for (const PrescribedNode& p : loads.prescribed) {
+      if (p.node == first + 1) {
+        ++first;
+        found = true;
+        break;
+      }
+    }
+  }
+  bool zero = false;
+  for (const PrescribedNode& p : loads.prescribed) zero = zero || p.node == 0;
+  return zero ? first : 0;
+}
+
 void add_element(BlockTridiagonal& m, int a, const ElementForces& ef) {
   m.diag(a) += ef.tangent_aa;
   m.upper(a) += ef.tangent_ab;
@@ -88,9 +107,13 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
   const auto un = static_cast<std::size_t>(n);
   matrix.set_zero();
   residual.assign(un, Vector6d::Zero());
+  // Nodes before `first` are prescribed together with their neighbours: they carry no unknowns and are skipped.
+  const int first = leading_prescribed(loads);
+  matrix.set_first(first);
+  const auto ufirst = static_cast<std::size_t>(first);
 
   // 1. Elastic forces and their exact tangent.
-  for (int e = 0; e + 1 < n; ++e) {
+  for (int e = first; e + 1 < n; ++e) {
     const auto a = static_cast<std::size_t>(e);
     const ElementForces ef = cosserat_element(trial.position[a], trial.orientation[a], trial.position[a + 1],
                                               trial.orientation[a + 1], rod_.elements[a], Tangent::full);
@@ -103,7 +126,7 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
   // where the geometric stiffness is indefinite), its derivative is exact, and it vanishes for rigid motions.
   if (store_damping && settings_.rayleigh_stiffness > 0.0) {
     damping_.set_zero();
-    for (int e = 0; e + 1 < n; ++e) {
+    for (int e = first; e + 1 < n; ++e) {
       const auto a = static_cast<std::size_t>(e);
       add_element(damping_, e,
                   cosserat_element(trial.position[a], trial.orientation[a], trial.position[a + 1],
@@ -116,7 +139,8 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
   const double alpha = settings_.rayleigh_mass;
   thread_local std::vector<Matrix3d> velocity_jacobian;  // d omega / d delta, times h
   velocity_jacobian.resize(un);
-  for (std::size_t i = 0; i < un; ++i) {
+  for (std::size_t i = 0; i < ufirst; ++i) velocity_[i].setZero();
+  for (std::size_t i = ufirst; i < un; ++i) {
     const Vector3d v = (trial.position[i] - start.position[i]) / h;
     const Vector3d psi = so3::log(start.orientation[i].conjugate() * trial.orientation[i]);
     const Vector3d w = psi / h;
@@ -146,18 +170,19 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
       out.rightCols<3>() = k.rightCols<3>() * velocity_jacobian[j] / h;
       return out;
     };
-    for (std::size_t i = 0; i < un; ++i) {
+    for (std::size_t i = ufirst; i < un; ++i) {
       residual[i] += beta * ku[i];
       const int ii = static_cast<int>(i);
       matrix.diag(ii) += beta * scaled(damping_.diag(ii), i);
-      if (i > 0) matrix.lower(ii) += beta * scaled(damping_.lower(ii), i - 1);
+      if (i > ufirst) matrix.lower(ii) += beta * scaled(damping_.lower(ii), i - 1);
       if (i + 1 < un) matrix.upper(ii) += beta * scaled(damping_.upper(ii), i + 1);
     }
   }
 
   // 4. Gravity and magnetic wrenches.
-  for (std::size_t i = 0; i < un; ++i) residual[i].head<3>() -= rod_.node_mass[i] * settings_.gravity;
+  for (std::size_t i = ufirst; i < un; ++i) residual[i].head<3>() -= rod_.node_mass[i] * settings_.gravity;
   for (const NodeDipole& d : rod_.dipoles) {
+    if (d.node < first) continue;
     const auto i = static_cast<std::size_t>(d.node);
     const DipoleWrench w = dipole_wrench(d, trial.position[i], trial.orientation[i], field, true);
     residual[i] -= w.wrench;
@@ -165,7 +190,7 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
   }
 
   // 5. Loads held constant over the step.
-  for (std::size_t i = 0; i < loads.node_wrench.size() && i < un; ++i) residual[i] -= loads.node_wrench[i];
+  for (std::size_t i = ufirst; i < loads.node_wrench.size() && i < un; ++i) residual[i] -= loads.node_wrench[i];
 
   // 6. Prescribed nodes take no increment; their residual is kept: it is the support's reaction.
   for (const PrescribedNode& p : loads.prescribed) matrix.fix_node(p.node);

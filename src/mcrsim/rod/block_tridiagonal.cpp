@@ -90,10 +90,11 @@ void BlockTridiagonal::fix_node(int node) {
 
 bool BlockTridiagonal::factor() {
   const std::size_t n = diag_.size();
+  const auto first = static_cast<std::size_t>(first_);
   Matrix6d pivot;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = first; i < n; ++i) {
     pivot = diag_[i];
-    if (i > 0) pivot.noalias() -= lower_[i] * coupling_[i - 1];
+    if (i > first) pivot.noalias() -= lower_[i] * coupling_[i - 1];
     if (!pivots_[i].compute(pivot)) return false;
     if (i + 1 < n) {
       coupling_[i] = upper_[i];
@@ -105,14 +106,16 @@ bool BlockTridiagonal::factor() {
 
 void BlockTridiagonal::solve(std::vector<Vector6d>& b) const {
   const std::size_t n = diag_.size();
+  const auto first = static_cast<std::size_t>(first_);
+  for (std::size_t i = 0; i < first; ++i) b[i].setZero();
   Vector6d rhs;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = first; i < n; ++i) {
     rhs = b[i];
-    if (i > 0) rhs.noalias() -= lower_[i] * b[i - 1];
+    if (i > first) rhs.noalias() -= lower_[i] * b[i - 1];
     pivots_[i].solve_in_place(rhs);
     b[i] = rhs;
   }
-  for (std::size_t i = n - 1; i-- > 0;) b[i].noalias() -= coupling_[i] * b[i + 1];
+  for (std::size_t i = n - 1; i-- > first;) b[i].noalias() -= coupling_[i] * b[i + 1];
 }
 
 }  // namespace mcrsim

@@ -43,6 +43,11 @@ class BlockTridiagonal {
   // Makes node i a Dirichlet node: identity row, zero coupling column.
   void fix_node(int i);
 
+  // Nodes below `first` are left out of factor() and solve() (their unknowns are zero): the rod's leading
+  // prescribed nodes, e.g. the part of the instrument still outside the body.
+  void set_first(int first) { first_ = first; }
+  int first() const { return first_; }
+
   // Factorises A; false when a pivot block is singular or not finite.
   bool factor();
   // Solves A x = b in place (after factor()).
@@ -50,6 +55,7 @@ class BlockTridiagonal {
 
  private:
   std::vector<Matrix6d> diag_, lower_, upper_;
+  int first_ = 0;
   std::vector<Lu6> pivots_;  // LU of the Schur-complemented diagonal blocks
   std::vector<Matrix6d> coupling_;                     // pivot_i^{-1} * upper_i
 };
