@@ -15,4 +15,5 @@ else
 fi
 cmake -S . -B "$dir" -G Ninja -DMCRSIM_WERROR=ON "${flags[@]}"
 cmake --build "$dir" -j2
-ctest --test-dir "$dir" --output-on-failure -j2
+# One test at a time: several tests write fixture files under the system temp folder.
+ctest --test-dir "$dir" --output-on-failure
