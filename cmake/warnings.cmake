@@ -7,8 +7,10 @@ if(MCRSIM_WERROR)
   target_compile_options(mcrsim_flags INTERFACE -Werror)
 endif()
 if(MCRSIM_SANITIZE)
+  # GCC's flow analysis reports false "may be used uninitialized" warnings in instrumented library code
+  # (std::regex, std::function) when the sanitizers are on; the uninstrumented build keeps the warning.
   target_compile_options(mcrsim_flags INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all
-                                                -fno-omit-frame-pointer)
+                                                -fno-omit-frame-pointer -Wno-maybe-uninitialized)
   target_link_options(mcrsim_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
