@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -119,6 +120,10 @@ TrackResult track_source(const std::filesystem::path& video_or_dir, const Tracke
     return result;
   }
 
+  // A missing path is answered here: OpenCV would otherwise go on to probe cameras (gphoto2, USB) for it.
+  if (!std::filesystem::is_regular_file(video_or_dir)) {
+    throw InputError(video_or_dir.string(), "", "expected a video file or an image folder (no such file)");
+  }
   cv::VideoCapture video(video_or_dir.string());
   if (!video.isOpened()) throw InputError(video_or_dir.string(), "", "expected a video file or an image folder");
   result.fps = options.fps > 0.0 ? options.fps : video.get(cv::CAP_PROP_FPS);
