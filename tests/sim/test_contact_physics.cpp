@@ -143,7 +143,6 @@ environment:
 )";
   const Scene scene = parse_scene(YamlReader::from_string(scene_text, "torus.yaml"), ".");
   const double speed = 0.05;  // m/s, 0.5 mm per step
-  Simulation sim(scene, InputSchedule::from_fields({0.0}, {Vector3d::Zero()}));
   // Insertion speed comes from the inputs; build them with a speed column.
   const auto inputs_path = std::filesystem::temp_directory_path() / "torus_inputs.csv";
   std::ofstream(inputs_path) << "t,bx,by,bz,insertion_speed\n0,0,0,0," << speed << "\n";

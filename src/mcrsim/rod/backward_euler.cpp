@@ -35,22 +35,15 @@ double increment_norm(const std::vector<Vector6d>& increment, double length_scal
 }
 
 // Index of the last node of the leading run of prescribed nodes (0 when node 0 is free or alone).
-int leading_prescribed(const StepLoads& loads) {
+int leading_prescribed(const StepLoads& loads, int nodes) {
+  thread_local std::vector<char> prescribed;
+  prescribed.assign(static_cast<std::size_t>(nodes), 0);
+  for (const PrescribedNode& p : loads.prescribed) prescribed[static_cast<std::size_t>(p.node)] = 1;
   int first = 0;
-  bool found = true;
-  while (found) {
-    found = false;
-    for (const PrescribedNode& p : loads.prescribed) {
-      if (p.node == first + 1) {
-        ++first;
-        found = true;
-        break;
-      }
-    }
+  while (first + 1 < nodes && prescribed[static_cast<std::size_t>(first)] && prescribed[static_cast<std::size_t>(first + 1)]) {
+    ++first;
   }
-  bool zero = false;
-  for (const PrescribedNode& p : loads.prescribed) zero = zero || p.node == 0;
-  return zero ? first : 0;
+  return first;
 }
 
 void add_element(BlockTridiagonal& m, int a, const ElementForces& ef) {
@@ -108,7 +101,7 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
   matrix.set_zero();
   residual.assign(un, Vector6d::Zero());
   // Nodes before `first` are prescribed together with their neighbours: they carry no unknowns and are skipped.
-  const int first = leading_prescribed(loads);
+  const int first = leading_prescribed(loads, n);
   matrix.set_first(first);
   const auto ufirst = static_cast<std::size_t>(first);
 
