@@ -1,5 +1,5 @@
 mcrsim_add_test(test_analysis
-  SOURCES test_resample.cpp test_tip_series.cpp test_tip_comparison.cpp
+  SOURCES test_resample.cpp test_tip_series.cpp test_tip_comparison.cpp test_numeric_csv.cpp
   DEPS mcrsim_analysis)
 
 # The command-line test runs the `mcrsim` program itself.
@@ -13,4 +13,8 @@ endif()
 
 if(TARGET mcrsim_identify)
   mcrsim_add_test(test_identify SOURCES test_identify.cpp DEPS mcrsim_identify)
+  # Instrumented code runs about ten times slower: the identification scenario is shortened there.
+  if(MCRSIM_SANITIZE)
+    target_compile_definitions(test_identify PRIVATE MCRSIM_SANITIZED=1)
+  endif()
 endif()

@@ -9,7 +9,7 @@
 
 #include "field_test_util.hpp"
 #include "mcrsim/core/error.hpp"
-#include "mcrsim/field/csv_table.hpp"
+#include "mcrsim/core/numeric_csv.hpp"
 #include "mcrsim/field/field_io.hpp"
 #include "mcrsim/field/mpem.hpp"
 
@@ -32,19 +32,19 @@ TEST(FieldIo, ActuationCsvHasTheGoldenLayoutAndValues) {
   const auto points = read_points_csv(golden_path);
   const std::string out = temp_file("actuation.csv");
   write_actuation_csv(cal, points, out);
-  const CsvTable ours = read_csv(out);
-  const CsvTable golden = read_csv(golden_path);
+  const NumericCsv ours = read_numeric_csv(out, {.allow_empty_cells = true});
+  const NumericCsv golden = read_numeric_csv(golden_path, {.allow_empty_cells = true});
   ASSERT_EQ(ours.header.size(), 27u);
   for (std::size_t c = 0; c < ours.header.size(); ++c) EXPECT_EQ(ours.header[c], golden.header[c]);
-  ASSERT_EQ(ours.rows.size(), golden.rows.size());
-  for (std::size_t r = 0; r < ours.rows.size(); ++r) {
-    for (std::size_t c = 0; c < 3; ++c) EXPECT_EQ(ours.rows[r][c], golden.rows[r][c]);  // 17 digits round-trip
+  ASSERT_EQ(ours.rows(), golden.rows());
+  for (Eigen::Index r = 0; r < ours.rows(); ++r) {
+    for (Eigen::Index c = 0; c < 3; ++c) EXPECT_EQ(ours.values(r, c), golden.values(r, c));  // 17 digits round-trip
     double scale_A = 0, scale_G = 0;
-    for (std::size_t c = 3; c < 12; ++c) scale_A = std::max(scale_A, std::abs(golden.rows[r][c]));
-    for (std::size_t c = 12; c < 27; ++c) scale_G = std::max(scale_G, std::abs(golden.rows[r][c]));
-    for (std::size_t c = 3; c < 27; ++c) {
+    for (Eigen::Index c = 3; c < 12; ++c) scale_A = std::max(scale_A, std::abs(golden.values(r, c)));
+    for (Eigen::Index c = 12; c < 27; ++c) scale_G = std::max(scale_G, std::abs(golden.values(r, c)));
+    for (Eigen::Index c = 3; c < 27; ++c) {
       const double scale = c < 12 ? scale_A : scale_G;
-      EXPECT_LE(std::abs(ours.rows[r][c] - golden.rows[r][c]), 1e-12 * scale + 1e-15) << ours.header[c] << " row " << r;
+      EXPECT_LE(std::abs(ours.values(r, c) - golden.values(r, c)), 1e-12 * scale + 1e-15) << ours.header[static_cast<std::size_t>(c)] << " row " << r;
     }
   }
 }

@@ -8,7 +8,7 @@
 
 #include "field_test_util.hpp"
 #include "mcrsim/core/error.hpp"
-#include "mcrsim/field/csv_table.hpp"
+#include "mcrsim/core/numeric_csv.hpp"
 #include "mcrsim/field/currents.hpp"
 #include "mcrsim/field/mpem.hpp"
 
@@ -109,24 +109,25 @@ TEST(Mpem, MatchesNavionGoldenVectorsOfTheReferenceLibrary) {
   MpemCalibration general = dipoles;
   for (auto& coil : general.coils)
     for (auto& s : coil.sources) s.exterior.push_back(0.0);
-  const CsvTable golden = read_csv(golden_path);
+  const NumericCsv golden = read_numeric_csv(golden_path, {.allow_empty_cells = true});
+  const auto col = [&](const std::string& name) { return golden.require(name, "a column of the golden file"); };
   for (const MpemCalibration* model : {&dipoles, static_cast<const MpemCalibration*>(&general)}) {
     const MpemCalibration& cal = *model;
-    ASSERT_EQ(golden.rows.size(), 150u);
+    ASSERT_EQ(golden.rows(), 150);
     double worst_A = 0, worst_G = 0, worst_BI = 0, worst_IB = 0;
     int ops_rows = 0;
     FieldActuation A;
     GradientActuation G;
-    for (std::size_t r = 0; r < golden.rows.size(); ++r) {
-      const auto& row = golden.rows[r];
-      const Eigen::Vector3d p(row[golden.column("x")], row[golden.column("y")], row[golden.column("z")]);
+    for (Eigen::Index r = 0; r < golden.rows(); ++r) {
+      const auto row = golden.values.row(r);
+      const Eigen::Vector3d p(row(col("x")), row(col("y")), row(col("z")));
       actuation(cal, p, A, G);
       Eigen::Matrix3d A_ref;
       Eigen::Matrix<double, 5, 3> G_ref;
       for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) A_ref(i, j) = row[golden.column(cell_name('A', i, j))];
+        for (int j = 0; j < 3; ++j) A_ref(i, j) = row(col(cell_name('A', i, j)));
       for (int k = 0; k < 5; ++k)
-        for (int j = 0; j < 3; ++j) G_ref(k, j) = row[golden.column(cell_name('G', k, j))];
+        for (int j = 0; j < 3; ++j) G_ref(k, j) = row(col(cell_name('G', k, j)));
       const double scale_A = A_ref.cwiseAbs().maxCoeff();
       const double scale_G = G_ref.cwiseAbs().maxCoeff();
       for (int i = 0; i < 3; ++i)
@@ -137,14 +138,14 @@ TEST(Mpem, MatchesNavionGoldenVectorsOfTheReferenceLibrary) {
           EXPECT_LE(std::abs(G(k, j) - G_ref(k, j)), 1e-12 * scale_G + 1e-15) << "point " << r;
       worst_A = std::max(worst_A, (A - A_ref).cwiseAbs().maxCoeff() / scale_A);
       worst_G = std::max(worst_G, (G - G_ref).cwiseAbs().maxCoeff() / scale_G);
-      EXPECT_EQ(cal.in_workspace(p), row[golden.column("in_workspace")] == 1.0) << "point " << r;
+      EXPECT_EQ(cal.in_workspace(p), row(col("in_workspace")) == 1.0) << "point " << r;
 
-      if (row[golden.column("has_ops")] == 1.0) {
+      if (row(col("has_ops")) == 1.0) {
         ++ops_rows;
-        const Eigen::Vector3d BI_ref(golden.value(r, golden.column("Bx_I")), golden.value(r, golden.column("By_I")),
-                                     golden.value(r, golden.column("Bz_I")));
-        const Eigen::Vector3d IB_ref(golden.value(r, golden.column("I0_B")), golden.value(r, golden.column("I1_B")),
-                                     golden.value(r, golden.column("I2_B")));
+        const Eigen::Vector3d BI_ref(golden.at(r, col("Bx_I")), golden.at(r, col("By_I")),
+                                     golden.at(r, col("Bz_I")));
+        const Eigen::Vector3d IB_ref(golden.at(r, col("I0_B")), golden.at(r, col("I1_B")),
+                                     golden.at(r, col("I2_B")));
         const Eigen::Vector3d BI = field_for_currents(cal, p, Eigen::Vector3d(1, -2, 3)).b;
         const Eigen::VectorXd IB = currents_for_field(A, Eigen::Vector3d(0.01, 0.02, -0.005)).currents;
         EXPECT_LE((BI - BI_ref).norm(), 1e-10 * BI_ref.norm()) << "point " << r;

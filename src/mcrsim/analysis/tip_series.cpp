@@ -4,7 +4,7 @@
 #include <array>
 #include <cmath>
 
-#include "mcrsim/analysis/numeric_csv.hpp"
+#include "mcrsim/core/numeric_csv.hpp"
 #include "mcrsim/core/error.hpp"
 
 namespace mcrsim::analysis {

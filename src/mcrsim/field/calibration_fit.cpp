@@ -8,7 +8,7 @@
 #include <numbers>
 
 #include "mcrsim/core/error.hpp"
-#include "mcrsim/field/csv_table.hpp"
+#include "mcrsim/core/numeric_csv.hpp"
 
 namespace mcrsim {
 
@@ -21,23 +21,25 @@ std::string indexed(const char* prefix, std::size_t i) {
 }  // namespace
 
 std::vector<CalibrationMeasurement> read_measurements_csv(const std::string& path) {
-  const CsvTable table = read_csv(path);
-  std::vector<std::size_t> current_columns;
-  while (table.has_column(indexed("i", current_columns.size()))) {
-    current_columns.push_back(table.column(indexed("i", current_columns.size())));
+  const NumericCsv table = read_numeric_csv(path, {.allow_empty_cells = true});  // unused cells may be empty
+  std::vector<Eigen::Index> current_columns;
+  while (table.has(indexed("i", current_columns.size()))) {
+    current_columns.push_back(table.find(indexed("i", current_columns.size())));
   }
   if (current_columns.empty())
-    throw InputError(path, "line 1", "expected current columns i0, i1, .. (A) in the header");
-  const std::size_t cx = table.column("x"), cy = table.column("y"), cz = table.column("z");
-  const std::size_t bx = table.column("bx"), by = table.column("by"), bz = table.column("bz");
+    throw InputError(path, "line 1 (header)", "expected current columns i0, i1, .. (A) in the header");
+  const Eigen::Index cx = table.require("x", "measurement position x, m"), cy = table.require("y", "position y, m"),
+                     cz = table.require("z", "position z, m");
+  const Eigen::Index bx = table.require("bx", "measured field x, T"), by = table.require("by", "measured field y, T"),
+                     bz = table.require("bz", "measured field z, T");
   std::vector<CalibrationMeasurement> data;
-  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+  for (Eigen::Index r = 0; r < table.rows(); ++r) {
     CalibrationMeasurement m;
-    m.position = {table.value(r, cx), table.value(r, cy), table.value(r, cz)};
-    m.field = {table.value(r, bx), table.value(r, by), table.value(r, bz)};
+    m.position = {table.at(r, cx), table.at(r, cy), table.at(r, cz)};
+    m.field = {table.at(r, bx), table.at(r, by), table.at(r, bz)};
     m.currents.resize(static_cast<Eigen::Index>(current_columns.size()));
     for (std::size_t j = 0; j < current_columns.size(); ++j) {
-      m.currents[static_cast<Eigen::Index>(j)] = table.value(r, current_columns[j]);
+      m.currents[static_cast<Eigen::Index>(j)] = table.at(r, current_columns[j]);
     }
     data.push_back(std::move(m));
   }

@@ -4,7 +4,7 @@
 #include <fstream>
 
 #include "mcrsim/core/error.hpp"
-#include "mcrsim/field/csv_table.hpp"
+#include "mcrsim/core/numeric_csv.hpp"
 
 namespace mcrsim {
 
@@ -23,13 +23,12 @@ void put(std::string& line, double v) {
 }  // namespace
 
 std::vector<Eigen::Vector3d> read_points_csv(const std::string& path) {
-  const CsvTable table = read_csv(path);
-  const std::size_t cx = table.column("x"), cy = table.column("y"), cz = table.column("z");
+  const NumericCsv table = read_numeric_csv(path, {.allow_empty_cells = true});  // unused cells may be empty
+  const Eigen::Index cx = table.require("x", "point x, m"), cy = table.require("y", "point y, m"),
+                     cz = table.require("z", "point z, m");
   std::vector<Eigen::Vector3d> points;
-  points.reserve(table.rows.size());
-  for (std::size_t r = 0; r < table.rows.size(); ++r) {
-    points.emplace_back(table.value(r, cx), table.value(r, cy), table.value(r, cz));
-  }
+  points.reserve(static_cast<std::size_t>(table.rows()));
+  for (Eigen::Index r = 0; r < table.rows(); ++r) points.emplace_back(table.at(r, cx), table.at(r, cy), table.at(r, cz));
   return points;
 }
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <map>
 
-#include "mcrsim/analysis/numeric_csv.hpp"
+#include "mcrsim/core/numeric_csv.hpp"
 #include "mcrsim/analysis/tip_series.hpp"
 #include "mcrsim/core/error.hpp"
 
@@ -21,7 +21,7 @@ const InstrumentShape& RunRecording::nearest(double time) const {
 
 RunRecording read_run(const std::filesystem::path& run_dir) {
   const std::filesystem::path shapes_path = run_dir / "shapes.csv";
-  const analysis::NumericCsv csv = analysis::read_numeric_csv(shapes_path);
+  const NumericCsv csv = read_numeric_csv(shapes_path);
   const Eigen::Index c_step = csv.require("step", "step number");
   const Eigen::Index c_t = csv.require("t", "time, s");
   const Eigen::Index c_node = csv.require("node", "node index, proximal to distal");

@@ -1,13 +1,14 @@
-#include "mcrsim/analysis/numeric_csv.hpp"
+#include "mcrsim/core/numeric_csv.hpp"
 
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "mcrsim/core/error.hpp"
 
-namespace mcrsim::analysis {
+namespace mcrsim {
 namespace {
 
 std::string_view trim(std::string_view s) {
@@ -54,7 +55,18 @@ Eigen::Index NumericCsv::require(std::string_view name, std::string_view what) c
   return index;
 }
 
-NumericCsv parse_numeric_csv(std::string_view text, const std::string& source) {
+double NumericCsv::at(Eigen::Index row, Eigen::Index column) const {
+  const double value = values(row, column);
+  if (std::isnan(value)) {
+    throw InputError(source,
+                     cell_key(lines[static_cast<std::size_t>(row)], static_cast<std::size_t>(column) + 1,
+                              header[static_cast<std::size_t>(column)]),
+                     "expected a number, got an empty cell");
+  }
+  return value;
+}
+
+NumericCsv parse_numeric_csv(std::string_view text, const std::string& source, const NumericCsvOptions& options) {
   NumericCsv csv;
   csv.source = source;
   std::vector<double> cells;
@@ -86,6 +98,10 @@ NumericCsv parse_numeric_csv(std::string_view text, const std::string& source) {
     }
     for (std::size_t c = 0; c < fields.size(); ++c) {
       const std::string_view field = fields[c];
+      if (field.empty() && options.allow_empty_cells) {
+        cells.push_back(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
       double value = 0.0;
       const char* first = field.data();
       const char* last = field.data() + field.size();
@@ -111,14 +127,14 @@ NumericCsv parse_numeric_csv(std::string_view text, const std::string& source) {
 
 std::string read_text_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "", "expected a readable file");
+  if (!in) throw InputError(path.string(), "", "expected a readable file (does it exist?)");
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
 }
 
-NumericCsv read_numeric_csv(const std::filesystem::path& path) {
-  return parse_numeric_csv(read_text_file(path), path.string());
+NumericCsv read_numeric_csv(const std::filesystem::path& path, const NumericCsvOptions& options) {
+  return parse_numeric_csv(read_text_file(path), path.string(), options);
 }
 
-}  // namespace mcrsim::analysis
+}  // namespace mcrsim
