@@ -9,6 +9,8 @@
 
 #include "commands.hpp"
 #include "mcrsim/core/error.hpp"
+#include "mcrsim/scene/scene.hpp"
+#include "mcrsim/tracking/phantom_layer.hpp"
 #include "mcrsim/tracking/top_view_renderer.hpp"
 
 namespace mcrsim::app {
@@ -17,6 +19,8 @@ namespace {
 struct RenderArgs {
   std::string run_dir;
   std::string out;
+  std::string scene;
+  std::vector<double> slice_height;
   double fps = 25.0;
   double scale = 4905.0;
   std::string size = "1000x1000";
@@ -48,19 +52,39 @@ int run_render(const RenderArgs& args) {
   options.style.outer_diameter = args.outer_diameter;
   options.style.marker_diameter = args.marker_diameter;
   options.style.marker_spacing = args.marker_spacing;
+  std::string phantom;
+  if (!args.scene.empty()) {
+    const Scene scene = load_scene(args.scene);
+    // The cut is at the instrument's height: its tip at the first recorded step, unless given.
+    const double height = args.slice_height.empty() ? run.steps.front().tip_position.z() : args.slice_height[0];
+    auto layer = std::make_shared<PhantomLayer>();
+    layer->section = slice_mesh(environment_mesh(scene), height);
+    if (layer->section.empty() && !scene.environment.empty()) {
+      throw InputError(args.scene, "environment",
+                       fmt::format("expected walls that cross the plane z = {} m (set --slice-height)", height));
+    }
+    phantom = fmt::format(", phantom cut at z = {:.4g} m ({} wall segments)", height, layer->section.segments.size());
+    options.background_layer = [layer](cv::Mat& frame, const PixelMapping& mapping) { layer->draw(frame, mapping); };
+  } else if (!args.slice_height.empty()) {
+    throw InputError("command line", "--slice-height", "expected --scene too (the walls to cut)");
+  }
   const std::size_t frames = render_run(run, options, args.fps, args.out);
-  std::cout << fmt::format("{} frames at {} fps ({} recorded steps) -> {}\n", frames, args.fps, run.steps.size(),
-                           args.out)
+  std::cout << fmt::format("{} frames at {} fps ({} recorded steps{}) -> {}\n", frames, args.fps, run.steps.size(),
+                           phantom, args.out)
             << fmt::format("track them with: mcrsim track {} --scale {} --origin {},{} --fps {}\n", args.out,
                            args.scale, options.mapping.origin_px.x, options.mapping.origin_px.y, args.fps);
   return 0;
 }
 
 Command add_render_command(CLI::App& parent) {
-  auto* cmd = parent.add_subcommand("render", "Top-view frames of a run: instrument and tip markers (blue at the tip)");
+  auto* cmd = parent.add_subcommand("render", "Top-view frames of a run: phantom, instrument and tip markers (blue at the tip)");
   auto args = std::make_shared<RenderArgs>();
   cmd->add_option("RUN_DIR", args->run_dir, "output folder of `mcrsim run` (shapes.csv, tip.csv)")->required();
   cmd->add_option("--out", args->out, "folder of PNG frames, or a video file (.avi, .mp4, .mkv, .mov)")->required();
+  cmd->add_option("--scene", args->scene, "scene of the run: its environment (meshes, anatomies) is drawn in grey");
+  cmd->add_option("--slice-height", args->slice_height,
+                  "Z, m: height at which the walls are cut (default: the tip's height at the first step)")
+      ->expected(1);
   cmd->add_option("--fps", args->fps, "frames per second")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--scale", args->scale, "px per m")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--size", args->size, "WxH, px")->capture_default_str();

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "mcrsim/analysis/tip_series.hpp"
@@ -90,6 +91,55 @@ TEST(RenderTrackCli, TrackedFileGivesBackTheTip) {
     EXPECT_LT(std::hypot(row(1) - p.x, row(2) - p.y) * 4000.0, 1.0) << "frame " << k;
     EXPECT_LT(std::abs(row(3) - p.angle) * 180.0 / std::numbers::pi, 2.0) << "frame " << k;
   }
+}
+
+// A scene whose environment is the generated free-form phantom (posts through the 4 mm plate).
+void write_phantom_scene(const fs::path& file) {
+  std::ofstream scene(file);
+  scene << R"(name: render-phantom
+environment: [{anatomy: planar_freeform}]
+instrument:
+  base: {position: [0, 0, 0], orientation: [0, 0, 0, 1]}
+  segments: [{length: 0.05, outer_diameter: 1.0e-3, inner_diameter: 0.8e-3, young_modulus: 40.0e6, elements: 5}]
+)";
+}
+
+TEST(RenderTrackCli, SceneEnvironmentIsDrawnAndTheTipStillTracked) {
+  const fs::path dir = scratch("phantom");
+  write_run(dir);
+  write_phantom_scene(dir / "scene.yaml");
+  ASSERT_EQ(run("render '" + dir.string() + "' --scene '" + (dir / "scene.yaml").string() + "' --out '" +
+                    (dir / "frames").string() + "' --fps 10 --size 640x480 --scale 4000 --origin 320,240",
+                dir / "render.log"),
+            0)
+      << slurp(dir / "render.log");
+  EXPECT_THAT(slurp(dir / "render.log"), HasSubstr("phantom cut at z = 0 m"));
+  const cv::Mat frame = cv::imread((dir / "frames" / "frame_000000.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(frame.empty());
+  // The post at (-10, 5) mm, radius 14 mm: pixel (320 - 40, 240 - 20); free space at (-40, -15) mm.
+  EXPECT_EQ(frame.at<cv::Vec3b>(220, 280), cv::Vec3b(170, 170, 170));
+  EXPECT_EQ(frame.at<cv::Vec3b>(300, 160), cv::Vec3b(235, 240, 245));
+  ASSERT_EQ(run("track '" + (dir / "frames").string() + "' --out '" + (dir / "track.csv").string() +
+                    "' --fps 10 --scale 4000 --origin 320,240",
+                dir / "track.log"),
+            0)
+      << slurp(dir / "track.log");
+  const auto tracked = mcrsim::analysis::read_tip_series(dir / "track.csv");
+  ASSERT_EQ(tracked.size(), 11);
+  for (Eigen::Index k = 0; k < tracked.size(); ++k) {
+    const auto row = tracked.samples.row(k);
+    const Tip p = truth(row(0));
+    EXPECT_LT(std::hypot(row(1) - p.x, row(2) - p.y) * 4000.0, 1.0) << "frame " << k;
+    EXPECT_LT(std::abs(row(3) - p.angle) * 180.0 / std::numbers::pi, 2.0) << "frame " << k;
+  }
+  // A cut above the plate meets no wall; a cut height needs a scene.
+  EXPECT_EQ(run("render '" + dir.string() + "' --scene '" + (dir / "scene.yaml").string() + "' --slice-height 0.01 --out '" +
+                    (dir / "f2").string() + "'",
+                dir / "high.log"),
+            2);
+  EXPECT_THAT(slurp(dir / "high.log"), HasSubstr("--slice-height"));
+  EXPECT_EQ(run("render '" + dir.string() + "' --slice-height 0 --out '" + (dir / "f3").string() + "'", dir / "alone.log"), 2);
+  EXPECT_THAT(slurp(dir / "alone.log"), HasSubstr("expected --scene too"));
 }
 
 TEST(RenderTrackCli, BadOptionsAreExitStatusTwo) {

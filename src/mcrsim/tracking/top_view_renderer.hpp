@@ -6,9 +6,9 @@
 // line between them is the tip direction). This is the reference tracker's convention too: its
 // direction points from green to blue and its tip is the blue marker.
 //
-// Phantom obstacles are not drawn yet: a caller that has them (e.g. a mesh's top-view outline) draws them
-// through RenderOptions::background_layer, which runs after the background fill and before the
-// instrument.
+// The phantom is drawn through RenderOptions::background_layer, which runs after the background fill and
+// before the instrument: PhantomLayer (phantom_layer.hpp) fills the walls' cross-section at the
+// instrument's height in a neutral grey.
 #include <filesystem>
 #include <functional>
 #include <opencv2/core.hpp>
