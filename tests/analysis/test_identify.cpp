@@ -4,8 +4,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <numbers>
 #include <random>
@@ -23,20 +27,36 @@ using ::testing::HasSubstr;
 
 constexpr double kProximalModulus = 600e6;  // Table I, validation instrument
 constexpr double kDistalModulus = 40e6;
-constexpr double kDuration = 4.0;           // s
+#ifdef MCRSIM_SANITIZED
+// Under AddressSanitizer every step costs about ten times more: the same scenario, half as long.
+constexpr double kDuration = 4.0;  // s
+#else
+constexpr double kDuration = 8.0;  // s
+#endif
+// Frames of a 25 Hz camera over the run, both ends included, and its 0.3 s Table II bins.
+const long kFrames = std::lround(25.0 * kDuration) + 1;
+const auto kBins = static_cast<std::size_t>(std::floor(kDuration / 0.3)) + 1;
 
-// The validation instrument's tip in free space (Table I: OD 1.0, ID 0.8 mm, 110 mm distal, three ring
-// magnets), shortened to a 100 mm stiff proximal part so that a run takes a few milliseconds.
+// The paper's planar calibration: the validation instrument (Table I: OD 1.0, ID 0.8 mm, 110 mm distal,
+// three ring magnets) on a 100 mm stiff proximal part (so that a run stays short), pushed by the advancer
+// from the entry of the generated planar_calibration phantom (200 x 200 x 4 mm plate, entry at
+// (-90, 0, 0) mm heading +x, 10 mm inside its wall) while the field steers the tip in the plate's plane.
+// 140 mm are inserted at the start (the tip 50 mm past the workspace centre p0, 30 mm of the proximal part
+// inside), 40 mm more follow. As in the reference simulator's planar scenes, the instrument stays at the
+// channel's mid-height (no gravity). The proximal elements (7 mm) are shorter than the 10 mm between
+// the entry and the wall, so that the element straddling the entry never reaches into the wall.
 const char* const kScene = R"(
-name: identify-free
-time_step: 0.02
+name: identify-planar-calibration
+time_step: 0.04
 emns: {type: uniform, field: [0.02, 0.0, 0.0]}
 solver: {newton_tolerance: 1.0e-9}
+contact: {friction: 0.01}
+task: {anatomy: planar_calibration, target: p0}
 instrument:
-  base: {position: [0, 0, 0], orientation: [0, 0, 0, 1]}
+  insertion: 0.14
   damping: {rayleigh_stiffness: 0.01}
   segments:
-    - {length: 0.10, outer_diameter: 1.0e-3, inner_diameter: 0.8e-3, young_modulus: 600e6, elements: 8}
+    - {length: 0.10, outer_diameter: 1.0e-3, inner_diameter: 0.8e-3, young_modulus: 600e6, elements: 14}
     - {length: 0.11, outer_diameter: 1.0e-3, inner_diameter: 0.8e-3, young_modulus: 40e6, elements: 7}
   magnets:
     - {at: 0.0,   length: 4e-3, outer_diameter: 1.33e-3, inner_diameter: 0.86e-3, remanence: 1.45}
@@ -44,19 +64,35 @@ instrument:
     - {at: 0.07,  length: 4e-3, outer_diameter: 1.33e-3, inner_diameter: 0.86e-3, remanence: 1.45}
 )";
 
-SceneSource scene_source() { return SceneSource::from_yaml(kScene, "identify-free.yaml", "."); }
+SceneSource scene_source() { return SceneSource::from_yaml(kScene, "identify-planar-calibration.yaml", "."); }
 
-// A 20 mT field that turns in the x-y plane from +x to 120 degrees and back, smoothly.
-InputSchedule rotating_field() {
-  std::vector<double> times;
-  std::vector<Eigen::Vector3d> fields;
-  for (int k = 0; k <= 80; ++k) {
-    const double t = 0.05 * k;
-    const double angle = (2.0 * std::numbers::pi / 3.0) * 0.5 * (1.0 - std::cos(std::numbers::pi * t / 2.0));
-    times.push_back(t);
-    fields.emplace_back(0.02 * std::cos(angle), 0.02 * std::sin(angle), 0.0);
+// The calibration sequence, written as an inputs file (t,bx,by,bz,insertion_speed): a 20 mT field in the
+// plate's plane that steers from +x to 60 degrees on one side, through +x to 60 degrees on the other and
+// back (one sine period over the run), while the advancer pushes over the first quarter (a 1 - cos speed
+// profile, 40 mm in all). The tip sweeps about +-75 mm across the plate,
+// clear of its side walls.
+constexpr double kField = 0.005;                          // T
+constexpr double kSteerAngle = std::numbers::pi / 2.0;    // rad
+
+InputSchedule calibration_inputs() {
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / ("mcrsim_identify_inputs_" + std::to_string(::getpid()) + ".csv");
+  {
+    std::ofstream csv(file);
+    csv.precision(17);
+    csv << "t,bx,by,bz,insertion_speed\n";
+    const double push = 0.25 * kDuration;
+    const double length = 0.04;  // m
+    for (int k = 0; k <= 80; ++k) {
+      const double t = kDuration * k / 80.0;
+      const double angle = kSteerAngle * std::sin(2.0 * std::numbers::pi * t / kDuration);
+      const double speed = t < push ? (length / push) * (1.0 - std::cos(2.0 * std::numbers::pi * t / push)) : 0.0;
+      csv << t << ',' << kField * std::cos(angle) << ',' << kField * std::sin(angle) << ",0," << speed << '\n';
+    }
   }
-  return InputSchedule::from_fields(times, fields);
+  InputSchedule inputs = InputSchedule::load(file);
+  std::filesystem::remove(file);
+  return inputs;
 }
 
 // The tracked file a camera at 25 Hz would give: the simulated tip interpolated at the frame times, with
@@ -88,12 +124,16 @@ IdentifyOptions moduli_fit(const Scene& scene, double proximal_start, double dis
   const auto parameters = parse_fit_parameters("segments[0].young_modulus,segments[1].young_modulus", scene, "--fit");
   options.parameters.push_back({parameters[0], proximal_start, 1e6, 1e11});
   options.parameters.push_back({parameters[1], distal_start, 1e5, 1e10});
+  // Weights the inverse variances of the tracking noise, (0.5 mm)^-2 and (2 deg)^-2: the angle, 16 times
+  // noisier in these units, must not drown the position's information about the moduli.
+  options.position_weight = 1.0 / (0.5 * 0.5);
+  options.angle_weight = 1.0 / (2.0 * 2.0);
   options.jobs = 2;
   return options;
 }
 
 struct Experiment {
-  InputSchedule inputs = rotating_field();
+  InputSchedule inputs = calibration_inputs();
   TipSeries tracked;
 };
 
@@ -110,7 +150,7 @@ const Experiment& experiment() {
 TEST(Identify, RecoversBothModuliFromAStartHalfOff) {
   const SceneSource scene = scene_source();
   const Experiment& e = experiment();
-  ASSERT_EQ(e.tracked.size(), 101);
+  ASSERT_EQ(e.tracked.size(), kFrames);
   // The field must bend the instrument well beyond the tracking noise, or the test proves nothing.
   const Eigen::VectorXd y = e.tracked.samples.col(tip_column::y);
   EXPECT_GT(y.maxCoeff() - y.minCoeff(), 0.05);
@@ -133,7 +173,7 @@ TEST(Identify, RecoversBothModuliFromAStartHalfOff) {
       evaluate_candidate(scene, e.inputs, e.tracked, options, {kProximalModulus, kDistalModulus});
   EXPECT_LE(result.fit.objective, truth.objective * (1.0 + 1e-6));
   EXPECT_LT(result.fit.objective, 0.01 * result.start.objective);
-  EXPECT_EQ(result.fit.bins, 14U);  // 4 s of 0.3 s bins, both ends included
+  EXPECT_EQ(result.fit.bins, kBins);  // 0.3 s bins over the run, both ends included
   EXPECT_LT(result.fit.rms_position_error, 0.5e-3);
 
   // Progress: the start, then one report per iteration, the last at the fitted point.
@@ -158,7 +198,7 @@ TEST(Identify, TheFitDoesNotDependOnTheNumberOfJobs) {
   const Experiment& e = experiment();
   IdentifyOptions options = moduli_fit(scene.prototype(), 0.5 * kProximalModulus, 1.5 * kDistalModulus);
   options.max_iterations = 2;
-  options.compare.window = Eigen::Vector2d(0.0, 2.0);
+  options.compare.window = Eigen::Vector2d(0.0, 0.5 * kDuration);
   options.jobs = 1;
   const IdentifyResult serial = identify(scene, e.inputs, e.tracked, options);
   options.jobs = 3;
@@ -181,11 +221,29 @@ TEST(Identify, StagesReportTheWholeWindow) {
   EXPECT_NEAR(result.parameters[0].value / kProximalModulus, 1.0, 0.03);
   EXPECT_NEAR(result.parameters[1].value / kDistalModulus, 1.0, 0.03);
   EXPECT_EQ(result.parameters[0].start, 0.5 * kProximalModulus);
-  EXPECT_EQ(result.fit.bins, 14U);    // the last stage's window is the whole record
-  EXPECT_EQ(result.start.bins, 14U);  // and so are the start's errors
+  EXPECT_EQ(result.fit.bins, kBins);    // the last stage's window is the whole record
+  EXPECT_EQ(result.start.bins, kBins);  // and so are the start's errors
   ASSERT_FALSE(stages.empty());
   EXPECT_EQ(stages.front(), 1);
   EXPECT_EQ(stages.back(), 2);
+}
+
+// The tracked angle's seam: angles written on another branch (here all 360 degrees up, as a tracker that
+// unwraps its angle might write them) describe the same directions, and the fit's objective, made of
+// wrapped angle residuals, must not change.
+TEST(Identify, TrackedAnglesOnAnotherBranchGiveTheSameObjective) {
+  const SceneSource scene = scene_source();
+  const Experiment& e = experiment();
+  TipSeries shifted = e.tracked;
+  shifted.samples.col(tip_column::tracked_angle).array() += 2.0 * std::numbers::pi;
+  const IdentifyOptions options = moduli_fit(scene.prototype(), kProximalModulus, kDistalModulus);
+  const std::vector<double> truth{kProximalModulus, kDistalModulus};
+  const CandidateErrors plain = evaluate_candidate(scene, e.inputs, e.tracked, options, truth);
+  const CandidateErrors other = evaluate_candidate(scene, e.inputs, shifted, options, truth);
+  EXPECT_EQ(plain.bins, other.bins);
+  EXPECT_NEAR(other.objective, plain.objective, 1e-9 * plain.objective);
+  EXPECT_NEAR(other.mean_angle_error, plain.mean_angle_error, 1e-9);
+  EXPECT_LT(other.mean_angle_error, 2.0 * std::numbers::pi / 180.0);
 }
 
 TEST(Identify, ParameterNamesMapOntoTheScene) {

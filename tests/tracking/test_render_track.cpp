@@ -284,6 +284,29 @@ TEST(PhantomLayer, SharedFreeformPhantomMeshIsDrawnAndTracked) {
             << " deg\n";
 }
 
+// A tip pointing along -y sits on the seam of `ang` (atan2 jumps from +180 to -180 degrees): the tracked
+// angle stays in (-180, 180] and, wrapped, within 2 degrees of the truth on either side.
+TEST(RenderTrack, TipAlongMinusYIsTrackedAcrossTheAngleSeam) {
+  RenderOptions render = arc_view();
+  TrackerOptions track;
+  track.mapping = render.mapping;
+  for (const double degrees : {179.0, 180.0, -179.0, -178.0}) {
+    const double angle = degrees * std::numbers::pi / 180.0;
+    InstrumentShape shape;
+    shape.tip_position = {0.01, 0.02, 0.0};
+    const Eigen::Vector3d direction(std::sin(angle), std::cos(angle), 0.0);
+    shape.nodes = {shape.tip_position - 0.03 * direction, shape.tip_position};
+    shape.tip_orientation = heading_quaternion(angle);
+    const auto pair = detect_markers(render_top_view(shape, render), track);
+    ASSERT_TRUE(pair.has_value()) << degrees;
+    const TrackedTip tip = tip_from_markers(*pair, 0.0, track.mapping);
+    EXPECT_GT(tip.angle, -std::numbers::pi) << degrees;
+    EXPECT_LE(tip.angle, std::numbers::pi) << degrees;
+    EXPECT_LT(std::abs(std::remainder(tip.angle - angle, 2.0 * std::numbers::pi)) * 180.0 / std::numbers::pi, 2.0)
+        << degrees;
+  }
+}
+
 TEST(RenderTrack, FramesWithoutMarkersAreSkippedAndCounted) {
   const fs::path run_dir = scratch("skip");
   write_run(run_dir);

@@ -196,10 +196,14 @@ TipSeries simulate_tip(const Scene& scene, const InputSchedule& inputs, double d
   series.format = TipSeriesFormat::mcrsim_tip;
   series.source = "simulation of " + scene.name;
   series.samples.resize(steps + 1, 8);
+  // Step k is recorded at k dt, as tip.csv writes it (rounded), not at the sum of k time steps: that sum
+  // drifts past k dt by round-off (100 steps of 0.04 s end at 4.000000000000003 s), and a step just past
+  // the comparison window's end would drop out of the last bin.
   auto record = [&](long row) {
     const Eigen::Vector3d& p = sim.state().position.back();
     const Eigen::Quaterniond& q = sim.state().orientation.back();
-    series.samples.row(row) << sim.time(), p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w();
+    series.samples.row(row) << static_cast<double>(row) * scene.time_step, p.x(), p.y(), p.z(), q.x(), q.y(), q.z(),
+        q.w();
   };
   record(0);
   for (long k = 1; k <= steps; ++k) {
