@@ -5,6 +5,7 @@
 //      (one O(n) block-tridiagonal solve per contact direction);
 //   3. Coulomb friction: projected Gauss-Seidel on gaps (normal) and step displacements (tangential);
 //   4. correction: dq = A^-1 H^T lambda, so the corrected state closes every gap to `distance`.
+// The free motion may carry the previous step's contact wrench (a warm start in force space, see correct()).
 #include <Eigen/Core>
 #include <vector>
 
@@ -41,8 +42,14 @@ class RodContactSolver {
   // Corrects `state` (free motion from `start` over one step) for the contacts found at it. `matrix` is the
   // factorised Newton matrix of that free motion; `loads.prescribed` nodes do not move. Returns the contacts
   // with their forces: A is in force units, so the multipliers are forces (N).
+  //
+  // `preload` (one generalised force per node, or empty) is a contact wrench the free motion already carried,
+  // usually the previous step's: the correction takes it out again, dq = A^-1 (H^T lambda - preload), so the
+  // result is the same linearised contact problem, but the free motion stays near the walls instead of
+  // springing through them. H^T lambda of the contacts found is added to `wrench` (sized to the nodes).
   std::vector<RodContact> correct(const Rod& rod, const RodState& start, RodState& state,
-                                  const BlockTridiagonal& matrix, const StepLoads& loads, double dt);
+                                  const BlockTridiagonal& matrix, const StepLoads& loads,
+                                  const std::vector<Vector6d>& preload, std::vector<Vector6d>& wrench);
 
   const CollisionMesh& mesh() const { return mesh_; }
   const RodContactSettings& settings() const { return settings_; }
