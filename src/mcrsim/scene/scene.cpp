@@ -5,6 +5,7 @@
 #include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/field/emns_factory.hpp"
+#include "mcrsim/scene/presets.hpp"
 
 namespace mcrsim {
 
@@ -73,7 +74,14 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
   Scene scene;
   scene.file = root.file();
   scene.name = root.string("name", std::filesystem::path(root.file()).stem().string());
-  scene.time_step = root.number("time_step", 0.02, Range{1e-6, 1.0, "a time step in seconds between 1e-6 and 1"});
+  // A Table I preset gives the instrument and the paper's time step and friction; the scene may override each.
+  const YamlReader instrument = root.map("instrument");
+  const InstrumentPreset* preset = nullptr;
+  if (instrument.has("preset")) {
+    preset = &instrument_preset(instrument.choice("preset", instrument_preset_names(), ""));
+  }
+  scene.time_step = root.number("time_step", preset ? preset->time_step : 0.02,
+                                Range{1e-6, 1.0, "a time step in seconds between 1e-6 and 1"});
   if (root.has("duration")) {
     scene.duration = root.number("duration", Range{0.0, 1e6, "a duration in seconds between 0 and 1e6"});
   }
@@ -81,8 +89,9 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
   if (scene.solver.gravity.norm() > 1e3) root.fail("gravity", "expected an acceleration in m/s^2 below 1000");
   scene.shape_every = root.integer("shape_every", 10, 1, 1000000);
 
+  if (preset) scene.contact.friction = preset->friction;
   if (const auto contact = root.optional_map("contact")) {
-    scene.contact.friction = contact->number("friction", 0.01, Range{0.0, 2.0, "a friction coefficient between 0 and 2"});
+    scene.contact.friction = contact->number("friction", scene.contact.friction, Range{0.0, 2.0, "a friction coefficient between 0 and 2"});
     scene.contact.distance = contact->number("distance", 0.0, Range{0.0, 0.05, "a distance in metres between 0 and 0.05"});
     scene.contact.alarm_distance =
         contact->number("alarm_distance", 2e-3, Range{0.0, 0.1, "a distance in metres between 0 and 0.1"});
@@ -97,19 +106,26 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
     solver->finish();
   }
 
-  const YamlReader instrument = root.map("instrument");
   scene.base_given = instrument.has("base");
   scene.instrument.base = instrument.pose("base");
-  for (const YamlReader& seg : instrument.sequence_of_maps("segments")) {
-    scene.instrument.segments.push_back(parse_segment(seg));
+  if (preset && !instrument.has("segments")) {
+    scene.instrument.segments = preset->segments;
+  } else {
+    for (const YamlReader& seg : instrument.sequence_of_maps("segments")) {
+      scene.instrument.segments.push_back(parse_segment(seg));
+    }
   }
   const double total = scene.instrument.total_length();
   if (instrument.has("insertion")) {
     scene.instrument.insertion =
         instrument.number("insertion", Range{0.0, total, "an inserted length between 0 and the instrument's length"});
   }
-  for (const YamlReader& magnet : instrument.optional_sequence_of_maps("magnets")) {
-    scene.instrument.magnets.push_back(parse_magnet(magnet, total));
+  if (preset && !instrument.has("magnets")) {
+    scene.instrument.magnets = preset->magnets;
+  } else {
+    for (const YamlReader& magnet : instrument.optional_sequence_of_maps("magnets")) {
+      scene.instrument.magnets.push_back(parse_magnet(magnet, total));
+    }
   }
   if (const auto damping = instrument.optional_map("damping")) {
     scene.solver.rayleigh_stiffness = damping->number("rayleigh_stiffness", scene.solver.rayleigh_stiffness,
