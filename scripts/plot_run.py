@@ -1,9 +1,15 @@
 #!/usr/bin/env python3
-"""Plots of one mcrsim run folder: tip trajectory with instrument snapshots, and the inputs over time.
+"""Plots of one mcrsim run folder.
 
-Usage: plot_run.py RUN_DIR   (reads tip.csv, shapes.csv, inputs_applied.csv; writes PNG files beside them)
+Usage: plot_run.py RUN_DIR [--centerline NAME_centerline.csv]
+
+Reads tip.csv, shapes.csv, inputs_applied.csv, advancer.csv and contacts.csv from RUN_DIR and writes beside
+them:
+  tip_trajectory.png  the tip path and instrument snapshots in two views, over the anatomy's lumen when a
+                      centerline file (from `mcrsim anatomy NAME --out DIR`) is given;
+  time_series.png     desired field, inserted length, advancer force and contact forces over time.
 """
-import sys
+import argparse
 from pathlib import Path
 
 import matplotlib
@@ -11,54 +17,113 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
 
 
 def read(path):
-    return np.genfromtxt(path, delimiter=",", names=True)
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    return np.atleast_1d(data)
 
 
-def main(run_dir):
-    run = Path(run_dir)
-    tip = read(run / "tip.csv")
-    shapes = read(run / "shapes.csv")
-    inputs = read(run / "inputs_applied.csv")
+def views(shapes):
+    """Two orthogonal views: frontal and lateral when the instrument runs mostly along z (vessels),
+    else top and side (planar phantoms)."""
+    extent = {a: np.ptp(shapes[a]) for a in ("x", "y", "z")}
+    if extent["z"] >= max(extent["x"], extent["y"]):
+        return [("x", "z", "frontal view (x-z)"), ("y", "z", "lateral view (y-z)")]
+    return [("x", "y", "top view (x-y)"), ("x", "z", "side view (x-z)")]
 
+
+def draw_lumen(ax, centerline, a, b):
+    """The lumen's silhouette in a view: the union of the centerline's spheres, projected."""
+    circles = [Circle((p[a] * 1e3, p[b] * 1e3), p["radius"] * 1e3) for p in centerline[::2]]
+    ax.add_collection(PatchCollection(circles, facecolor="#d9d4cc", edgecolor="none", zorder=0))
+    for name in np.unique(centerline["branch"]):
+        c = centerline[centerline["branch"] == name]
+        ax.plot(c[a] * 1e3, c[b] * 1e3, color="#a59f95", lw=0.6, ls="--", zorder=1)
+
+
+def trajectory(run, tip, shapes, centerline):
     steps = np.unique(shapes["step"])
     picks = steps[np.linspace(0, len(steps) - 1, min(8, len(steps))).astype(int)]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5))
-    for ax, (a, b) in zip(axes, [("x", "y"), ("x", "z")]):
+    fig, axes = plt.subplots(1, 2, figsize=(12, 7))
+    for ax, (a, b, title) in zip(axes, views(shapes)):
+        if centerline is not None:
+            draw_lumen(ax, centerline, a, b)
         for i, step in enumerate(picks):
             s = shapes[shapes["step"] == step]
-            ax.plot(s[a] * 1e3, s[b] * 1e3, color=plt.cm.viridis(i / max(1, len(picks) - 1)), lw=1.5,
+            ax.plot(s[a] * 1e3, s[b] * 1e3, color=plt.cm.viridis(i / max(1, len(picks) - 1)), lw=1.6, zorder=3,
                     label=f"t = {s['t'][0]:.1f} s")
-        ax.plot(tip[a] * 1e3, tip[b] * 1e3, "k:", lw=0.8, label="tip path")
+        ax.plot(tip[a] * 1e3, tip[b] * 1e3, "k:", lw=0.9, zorder=4, label="tip path")
+        ax.plot(tip[a][-1] * 1e3, tip[b][-1] * 1e3, "ro", ms=4, zorder=5, label="final tip")
         ax.set_xlabel(f"{a} [mm]")
         ax.set_ylabel(f"{b} [mm]")
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_title(title)
+        # Frame the anatomy (else the inside of the instrument): the part outside the body can be long.
+        if centerline is not None:
+            frame_a, frame_b = centerline[a], centerline[b]
+        else:
+            frame_a, frame_b = np.append(shapes[a], tip[a]), np.append(shapes[b], tip[b])
+        margin = 0.08 * max(np.ptp(frame_a), np.ptp(frame_b), 1e-3) + 0.01
+        ax.set_xlim((frame_a.min() - margin) * 1e3, (frame_a.max() + margin) * 1e3)
+        ax.set_ylim((frame_b.min() - margin) * 1e3, (frame_b.max() + margin) * 1e3)
+        ax.set_aspect("equal", adjustable="box")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, loc="best")
-    axes[0].set_title("top view (x-y)")
-    axes[1].set_title("side view (x-z)")
     fig.tight_layout()
     fig.savefig(run / "tip_trajectory.png", dpi=120)
+    plt.close(fig)
 
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+
+def time_series(run, inputs, advancer, contacts):
+    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
     for c in ("bx", "by", "bz"):
         axes[0].plot(inputs["t"], inputs[c] * 1e3, label=c)
+    axes[0].plot(inputs["t"], np.sqrt(inputs["bx"] ** 2 + inputs["by"] ** 2 + inputs["bz"] ** 2) * 1e3, "k--", lw=0.8,
+                 label="|b|")
     axes[0].set_ylabel("desired field [mT]")
-    axes[0].legend()
-    for c in ("x", "y", "z"):
-        axes[1].plot(tip["t"], tip[c] * 1e3, label=f"tip {c}")
-    axes[1].set_ylabel("tip position [mm]")
-    axes[1].set_xlabel("t [s]")
-    axes[1].legend()
+    axes[0].legend(fontsize=8, ncol=4)
+    axes[1].plot(advancer["t"], advancer["inserted_length"] * 1e3)
+    axes[1].set_ylabel("inserted length [mm]")
+    axes[2].plot(advancer["t"], advancer["advancer_force"] * 1e3)
+    axes[2].set_ylabel("advancer force [mN]")
+    t = advancer["t"]
+    total = np.zeros_like(t)
+    largest = np.zeros_like(t)
+    if contacts.size and "t" in (contacts.dtype.names or ()):
+        index = np.searchsorted(t, contacts["t"] - 1e-9)
+        index = np.clip(index, 0, len(t) - 1)
+        np.add.at(total, index, contacts["normal_force"])
+        np.maximum.at(largest, index, contacts["normal_force"])
+    axes[3].plot(t, total * 1e3, label="sum of normal forces")
+    axes[3].plot(t, largest * 1e3, label="largest contact")
+    axes[3].set_ylabel("contact force [mN]")
+    axes[3].set_xlabel("t [s]")
+    axes[3].legend(fontsize=8)
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(run / "field_and_tip.png", dpi=120)
+    fig.savefig(run / "time_series.png", dpi=120)
+    plt.close(fig)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run_dir")
+    parser.add_argument("--centerline", help="NAME_centerline.csv of the anatomy (branch,name,s,x,y,z,radius)")
+    args = parser.parse_args()
+    run = Path(args.run_dir)
+    centerline = None
+    if args.centerline:
+        centerline = np.genfromtxt(args.centerline, delimiter=",", names=True, dtype=None, encoding="utf-8")
+    tip = read(run / "tip.csv")
+    shapes = read(run / "shapes.csv")
+    trajectory(run, tip, shapes, centerline)
+    contacts_file = run / "contacts.csv"
+    contacts = read(contacts_file) if contacts_file.stat().st_size > 60 else np.zeros(0)
+    time_series(run, read(run / "inputs_applied.csv"), read(run / "advancer.csv"), contacts)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit(__doc__)
-    main(sys.argv[1])
+    main()

@@ -1,14 +1,18 @@
 // mcrsim run SCENE.yaml [--inputs F.csv] [--duration S] [--out DIR] [--shape-every N] [--quiet]
+//            [--autopilot [--target NAME] [--autopilot-speed V] [--autopilot-field B] ...]
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
+#include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/scene/scene.hpp"
+#include "mcrsim/sim/autopilot.hpp"
 #include "mcrsim/sim/run.hpp"
 
 namespace mcrsim::app {
@@ -21,7 +25,30 @@ struct RunOptions {
   std::string out = "out";
   int shape_every = 0;
   bool quiet = false;
+  bool autopilot = false;
+  std::string target;
+  AutopilotSettings steering;
 };
+
+// The autopilot of a task scene: follows the anatomy's centerline to the task's (or the named) target.
+std::optional<Autopilot> make_autopilot(const Scene& scene, const RunOptions& o) {
+  if (!o.autopilot) return std::nullopt;
+  if (scene.anatomy.empty()) {
+    throw InputError(scene.file.string(), "task.anatomy", "a task with a generated anatomy for --autopilot to follow");
+  }
+  const std::string target = o.target.empty() ? scene.target : o.target;
+  if (target.empty()) throw InputError(scene.file.string(), "task.target", "a target for --autopilot (or --target NAME)");
+  const anatomy::Anatomy a = anatomy::generate(scene.anatomy);
+  AutopilotSettings settings = o.steering;
+  settings.planar = scene.anatomy.rfind("planar", 0) == 0;
+  try {
+    return Autopilot(a, target, settings);
+  } catch (const std::out_of_range&) {
+    std::string names;
+    for (const anatomy::Target& t : a.targets) names += (names.empty() ? "" : ", ") + t.name();
+    throw InputError("--target", target, "a target of " + scene.anatomy + " (" + names + ")");
+  }
+}
 
 // A one-line progress bar on stderr, redrawn at most ten times a second.
 class ProgressBar {
@@ -50,15 +77,20 @@ class ProgressBar {
 int run(const RunOptions& o) {
   // Every input is read and checked before anything is written.
   Scene scene = load_scene(o.scene);
-  const RunPlan plan = plan_run(scene, o.inputs.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.inputs),
-                                o.duration >= 0 ? std::optional<double>(o.duration) : std::nullopt);
+  const std::optional<double> asked = o.duration >= 0 ? std::optional<double>(o.duration) : std::nullopt;
+  // The autopilot replaces the inputs file: it runs for --duration, else the scene's, else 60 s.
+  const RunPlan plan = o.autopilot ? RunPlan{InputSchedule::constant(scene.initial_field), asked.value_or(scene.duration.value_or(60.0))}
+                                   : plan_run(scene, o.inputs.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.inputs), asked);
   if (o.shape_every > 0) scene.shape_every = o.shape_every;
 
+  std::optional<Autopilot> autopilot = make_autopilot(scene, o);
+  Controller controller;
+  if (autopilot) controller = [&](const Simulation& sim) { return autopilot->command(sim); };
+
   ProgressBar progress(!o.quiet && isatty(STDERR_FILENO));
-  const RunResult result = run_scene(scene, plan.inputs, plan.duration, o.out,
-                                     [&](double t, double duration, long steps, double wall) {
-                                       progress.update(t, duration, steps, wall);
-                                     });
+  const RunResult result = run_scene(
+      scene, plan.inputs, plan.duration, o.out,
+      [&](double t, double duration, long steps, double wall) { progress.update(t, duration, steps, wall); }, controller);
   progress.done();
   if (!result.finished()) throw SimulationError(result.error);
   if (!o.quiet) {
@@ -79,6 +111,20 @@ Command add_run_command(CLI::App& parent) {
   cmd->add_option("--out", options->out, "Output folder")->capture_default_str();
   cmd->add_option("--shape-every", options->shape_every, "Record the instrument's shape every N steps");
   cmd->add_flag("--quiet,-q", options->quiet, "No progress bar or summary line");
+  cmd->add_flag("--autopilot", options->autopilot,
+                "Steer along the anatomy's centerline to the task's target instead of replaying inputs; "
+                "inputs_applied.csv is then an inputs file that replays the navigation");
+  cmd->add_option("--target", options->target, "Target for --autopilot (default: the scene's task.target)");
+  cmd->add_option("--autopilot-speed", options->steering.insertion_speed, "Insertion speed of --autopilot, m/s")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--autopilot-field", options->steering.field, "Field magnitude of --autopilot, T")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--autopilot-lookahead", options->steering.lookahead, "Look-ahead along the path, m")
+      ->capture_default_str()->check(CLI::Range(1e-4, 1.0));
+  cmd->add_option("--autopilot-centering", options->steering.centering, "Pull of --autopilot back to the centerline")
+      ->capture_default_str()->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--autopilot-lead", options->steering.lead, "Field lead on the tip's direction error")
+      ->capture_default_str()->check(CLI::Range(0.0, 10.0));
   return {cmd, [options] { return run(*options); }};
 }
 

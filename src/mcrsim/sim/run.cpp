@@ -22,7 +22,7 @@ RunPlan plan_run(const Scene& scene, const std::optional<std::filesystem::path>&
 }
 
 RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double duration, const std::filesystem::path& out,
-                    const ProgressCallback& progress) {
+                    const ProgressCallback& progress, const Controller& controller) {
   Simulation sim(scene, inputs);
   RunRecorder recorder(out, scene.shape_every);
   const long steps = std::lround(duration / scene.time_step);
@@ -34,7 +34,11 @@ RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double dura
   recorder.record(sim);
   try {
     for (long k = 0; k < steps; ++k) {
-      sim.step();
+      if (controller) {
+        sim.step(controller(sim));
+      } else {
+        sim.step();
+      }
       recorder.record(sim);
       const Eigen::Vector3d& tip = sim.state().position.back();
       result.tip_path_length += (tip - last_tip).norm();

@@ -38,11 +38,15 @@ struct RunResult {
 // Called after every step with the simulated time, the planned duration, the steps so far and the wall time.
 using ProgressCallback = std::function<void(double t, double duration, long steps, double wall_time)>;
 
+class Simulation;
+// An operator in the loop: the command for the next step from the current simulation (see Autopilot).
+using Controller = std::function<InputSample(const Simulation&)>;
+
 // Simulates `scene` and records tip.csv, shapes.csv (every scene.shape_every steps), inputs_applied.csv and
 // summary.json into `out`. A SimulationError stops the run and is returned in RunResult::error; an
 // unwritable folder throws InputError. The scene's eMNS is commanded by the run: give each concurrent run
-// its own Scene.
+// its own Scene. With a `controller` its commands replace `inputs` (inputs_applied.csv records them).
 RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double duration, const std::filesystem::path& out,
-                    const ProgressCallback& progress = {});
+                    const ProgressCallback& progress = {}, const Controller& controller = {});
 
 }  // namespace mcrsim

@@ -106,7 +106,11 @@ Eigen::Vector3d Simulation::distal_magnet_position() const {
 
 void Simulation::solve_step(double dt, int depth) {
   const RodState start = state_;
-  // 4. Implicit free motion (magnetic wrenches inside the Newton solve).
+  const std::vector<Vector6d> start_wrench = contact_wrench_;
+  // 4. Implicit free motion (magnetic wrenches inside the Newton solve). It carries the last step's contact
+  // wrench, so that an instrument pressed against a wall stays there instead of springing through it; the
+  // correction takes it out again (RodContactSolver::correct).
+  loads_.node_wrench = contact_wrench_;
   const StepStats stats = stepper_->step(state_, dt, *scene_.emns, loads_);
   totals_.newton_iterations += stats.iterations;
   totals_.substeps += stats.substeps - 1;
@@ -115,13 +119,18 @@ void Simulation::solve_step(double dt, int depth) {
     // 5-7. Collision detection, Coulomb constraint solve, corrected state.
     // The correction is linear; a penetration it leaves (a curved wall met elsewhere along a segment) is
     // corrected by further passes on the corrected state, with the same compliance.
+    std::vector<Vector6d> wrench(state_.position.size(), Vector6d::Zero());
+    const std::vector<Vector6d> none;
     for (int pass = 0; pass < kContactPasses; ++pass) {
-      const std::vector<RodContact> found = contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_, dt);
+      const std::vector<RodContact> found =
+          contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_, pass == 0 ? contact_wrench_ : none, wrench);
       contacts_.insert(contacts_.end(), found.begin(), found.end());
       double deepest = 0.0;
       for (const RodContact& c : found) deepest = std::min(deepest, c.gap - scene_.contact.distance);
       if (deepest > -kPenetrationTolerance) break;
     }
+    contact_wrench_ = std::move(wrench);
+
     // No tunnelling: a node chain that crossed a wall during the step is redone in two half steps.
     // Only the part through the entry point moves freely; the line outside the body is not checked.
     const auto first = static_cast<std::size_t>(loads_.prescribed.back().node);
@@ -130,6 +139,7 @@ void Simulation::solve_step(double dt, int depth) {
     const WallCrossing crossing = first_wall_crossing(contact_->mesh(), before, after);
     if (crossing.crossed && depth < kMaxTunnellingHalvings) {
       state_ = start;
+      contact_wrench_ = start_wrench;
       ++totals_.substeps;
       solve_step(0.5 * dt, depth + 1);
       solve_step(0.5 * dt, depth + 1);
@@ -154,10 +164,12 @@ void Simulation::solve_step(double dt, int depth) {
   }
 }
 
-void Simulation::step() {
+void Simulation::step() { step(inputs_.at(time_ + scene_.time_step)); }
+
+void Simulation::step(const InputSample& command) {
   const double dt = scene_.time_step;
   // 1. Operator inputs at the end of the step (backward Euler is implicit in the loads too).
-  command_ = inputs_.at(time_ + dt);
+  command_ = command;
   if (advancer_) {
     const double target = command_.insertion ? *command_.insertion : inserted_ + command_.insertion_speed * dt;
     inserted_ = std::clamp(target, 0.0, rod_.total_length());

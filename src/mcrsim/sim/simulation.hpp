@@ -31,8 +31,12 @@ class Simulation {
  public:
   Simulation(const Scene& scene, InputSchedule inputs);
 
-  // Advances one time step; throws SimulationError when the step cannot be solved or the state diverges.
+  // Advances one time step under the inputs schedule; throws SimulationError when the step cannot be solved
+  // or the state diverges.
   void step();
+  // Advances one time step under `command` (the operator's inputs at the end of the step) instead of the
+  // schedule: for controllers that drive the simulation step by step.
+  void step(const InputSample& command);
 
   double time() const { return time_; }
   double time_step() const { return scene_.time_step; }
@@ -74,6 +78,7 @@ class Simulation {
   double inserted_ = 0.0;
   double advancer_force_ = 0.0;
   std::vector<RodContact> contacts_;
+  std::vector<Vector6d> contact_wrench_;  // generalised contact force of the last step, per node
   SimulationTotals totals_;
   std::optional<anatomy::Target> target_;
   double first_reached_ = -1.0;
