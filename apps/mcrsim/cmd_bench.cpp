@@ -1,4 +1,5 @@
-// mcrsim bench [SCENE] [--steps N] [--repeats R]: steps per second of the implicit solver.
+// mcrsim bench [SCENE] [--steps N] [--repeats R]: steps per second of the implicit solver (wall clock, and the
+// thread's CPU time, which a machine shared with other jobs disturbs less).
 // Without a scene: the paper's validation instrument (Table I: 0.5 m proximal at 1.15 nodes/cm, 110 mm distal
 // with 7 nodes, three magnets) in free space under a 20 mT field rotating at 0.5 Hz, dt = 20 ms.
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <cstdio>
 #include <memory>
 #include <numbers>
+#include <ctime>
 
 #include <nlohmann/json.hpp>
 
@@ -16,6 +18,13 @@
 
 namespace mcrsim::app {
 namespace {
+
+// CPU time of this thread, s: on a shared machine it counts only the time the solver ran.
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 constexpr const char* kValidationInstrument = R"(
 name: bench-validation-free
@@ -55,20 +64,25 @@ int bench(const BenchOptions& o) {
     }
     inputs = InputSchedule::from_fields(t, b);
   }
-  std::vector<double> rates;
+  std::vector<double> rates, cpu_rates;
   long nodes = 0;
   double iterations = 0.0;
   for (int r = 0; r < o.repeats; ++r) {
     Simulation sim(scene, inputs);
     nodes = sim.rod().nodes();
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = thread_cpu_seconds();
     for (long k = 0; k < o.steps; ++k) sim.step();
+    const double cpu = thread_cpu_seconds() - cpu_start;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     rates.push_back(static_cast<double>(o.steps) / wall);
+    cpu_rates.push_back(static_cast<double>(o.steps) / cpu);
     iterations = static_cast<double>(sim.totals().newton_iterations) / static_cast<double>(o.steps);
   }
   std::sort(rates.begin(), rates.end());
+  std::sort(cpu_rates.begin(), cpu_rates.end());
   const double median = rates[rates.size() / 2];
+  const double cpu_median = cpu_rates[cpu_rates.size() / 2];
   const double us_per_step = 1e6 / median;
   if (o.json) {
     nlohmann::ordered_json j{{"scene", scene.name},
@@ -78,6 +92,7 @@ int bench(const BenchOptions& o) {
                              {"median_steps_per_second", median},
                              {"min_steps_per_second", rates.front()},
                              {"max_steps_per_second", rates.back()},
+                             {"median_cpu_steps_per_second", cpu_median},
                              {"us_per_step", us_per_step},
                              {"us_per_node_step", us_per_step / static_cast<double>(nodes)},
                              {"newton_iterations_per_step", iterations},
@@ -85,9 +100,9 @@ int bench(const BenchOptions& o) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("%s: %ld nodes, %ld steps x %d runs: median %.0f steps/s (min %.0f, max %.0f), %.1f us/step, "
-                "%.2f us/(node step), %.2f Newton iterations/step, %.0fx real time\n",
+                "%.2f us/(node step), %.2f Newton iterations/step, %.0fx real time; CPU time: median %.0f steps/s\n",
                 scene.name.c_str(), nodes, o.steps, o.repeats, median, rates.front(), rates.back(), us_per_step,
-                us_per_step / static_cast<double>(nodes), iterations, median * scene.time_step);
+                us_per_step / static_cast<double>(nodes), iterations, median * scene.time_step, cpu_median);
   }
   return 0;
 }

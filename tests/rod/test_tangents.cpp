@@ -214,6 +214,73 @@ TEST(BackwardEuler, NewtonMatrixMatchesResidualDifferences) {
   }
 }
 
+// The in-place assembly kernel adds exactly what the element returns (full and material tangents at once).
+TEST(CosseratElement, AccumulatedKernelMatchesTheElement) {
+  std::mt19937 rng(5);
+  const ElementCase c = random_element(rng, 0.8);
+  const ElementForces full = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, Tangent::full);
+  const ElementForces material = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, Tangent::material);
+  Matrix6d f[4], m[4];
+  for (int k = 0; k < 4; ++k) {
+    f[k].setConstant(1.0);
+    m[k].setConstant(-1.0);
+  }
+  Vector6d ga = Vector6d::Constant(2.0), gb = Vector6d::Constant(3.0);
+  const ElementBlocks fb{&f[0], &f[1], &f[2], &f[3]}, mb{&m[0], &m[1], &m[2], &m[3]};
+  const double energy = add_cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, ga, gb, &fb, &mb);
+  EXPECT_DOUBLE_EQ(energy, full.energy);
+  const double gscale = std::max(full.gradient_a.cwiseAbs().maxCoeff(), full.gradient_b.cwiseAbs().maxCoeff());
+  EXPECT_LT((ga - Vector6d::Constant(2.0) - full.gradient_a).cwiseAbs().maxCoeff(), 1e-12 * gscale);
+  EXPECT_LT((gb - Vector6d::Constant(3.0) - full.gradient_b).cwiseAbs().maxCoeff(), 1e-12 * gscale);
+  const Matrix6d* fe[4] = {&full.tangent_aa, &full.tangent_ab, &full.tangent_ba, &full.tangent_bb};
+  const Matrix6d* me[4] = {&material.tangent_aa, &material.tangent_ab, &material.tangent_ba, &material.tangent_bb};
+  for (int k = 0; k < 4; ++k) {
+    const double scale = fe[k]->cwiseAbs().maxCoeff();
+    EXPECT_LT((f[k] - Matrix6d::Constant(1.0) - *fe[k]).cwiseAbs().maxCoeff(), 1e-12 * scale) << "block " << k;
+    EXPECT_LT((m[k] + Matrix6d::Constant(1.0) - *me[k]).cwiseAbs().maxCoeff(), 1e-12 * scale) << "block " << k;
+  }
+}
+
+// After a step the stepper's factorised Newton matrix (the contact compliance) is the one of the converged
+// state: it solves like a matrix assembled and factorised there, and the residual there is at the tolerance.
+TEST(BackwardEuler, NewtonMatrixAfterAStepIsTheConvergedOne) {
+  MagnetSpec magnet{0.0, 4e-3, 1.33e-3, 0.86e-3, 1.45};
+  const Rod rod = discretize({test::tube_segment(0.1, 10, 600e6), test::tube_segment(0.03, 4)}, {magnet});
+  BackwardEulerStepper stepper(rod, StepperSettings{});
+  UniformField field;
+  RodState state = straight_state(rod, Pose{});
+  const StepLoads loads = test::clamp_at(Pose{});
+  for (int k = 0; k < 20; ++k) {
+    field.command(0.02 * Vector3d(std::cos(0.3 * k), std::sin(0.3 * k), 0.0), Vector3d::Zero());
+    const RodState start = state;
+    stepper.step(state, 0.02, field, loads);
+    std::vector<Vector6d> residual;
+    BlockTridiagonal fresh;
+    fresh.resize(rod.nodes());
+    stepper.assemble(start, state, 0.02, field, loads, false, residual, fresh);
+    ASSERT_TRUE(fresh.factor());
+    std::vector<Vector6d> x(residual.size()), y(residual.size());
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = Vector6d::Constant(1e-3 * static_cast<double>(i + 1));
+    y = x;
+    stepper.newton_matrix().solve(x);
+    fresh.solve(y);
+    double diff = 0.0, size = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      diff = std::max(diff, (x[i] - y[i]).cwiseAbs().maxCoeff());
+      size = std::max(size, y[i].cwiseAbs().maxCoeff());
+    }
+    EXPECT_LT(diff, 1e-4 * size) << "step " << k;
+    // The Newton correction left at the converged state is below the tolerance (1e-6 element lengths).
+    std::vector<Vector6d> correction(residual.size());
+    for (std::size_t i = 0; i < residual.size(); ++i) correction[i] = i == 0 ? Vector6d::Zero() : Vector6d(-residual[i]);
+    fresh.solve(correction);
+    double largest = 0.0;
+    const double element = rod.total_length() / static_cast<double>(rod.elements.size());
+    for (const Vector6d& d : correction) largest = std::max({largest, d.head<3>().norm() / element, d.tail<3>().norm()});
+    EXPECT_LT(largest, 1e-6) << "step " << k;
+  }
+}
+
 TEST(BlockTridiagonal, SolvesLikeADenseLU) {
   std::mt19937 rng(1);
   const int n = 7;

@@ -67,6 +67,10 @@ BackwardEulerStepper::BackwardEulerStepper(const Rod& rod, const StepperSettings
   increment_.assign(un, Vector6d::Zero());
   trial_increment_.assign(un, Vector6d::Zero());
   velocity_.assign(un, Vector6d::Zero());
+  reaction_.assign(un, Vector6d::Zero());
+  trial_ = straight_state(rod, Pose{});
+  // One start state per halving depth, allocated once: a step copies into them without allocating.
+  starts_.assign(static_cast<std::size_t>(std::max(settings.max_halvings, 0) + 1), trial_);
 }
 
 void BackwardEulerStepper::static_forces(const RodState& state, const MagneticField& field,
@@ -96,35 +100,38 @@ void BackwardEulerStepper::static_forces(const RodState& state, const MagneticFi
 void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial, double dt,
                                     const MagneticField& field, const StepLoads& loads, bool store_damping,
                                     std::vector<Vector6d>& residual, BlockTridiagonal& matrix) {
+  assemble_into(start, trial, dt, field, loads, store_damping, residual, &matrix);
+}
+
+void BackwardEulerStepper::assemble_into(const RodState& start, const RodState& trial, double dt,
+                                         const MagneticField& field, const StepLoads& loads, bool store_damping,
+                                         std::vector<Vector6d>& residual, BlockTridiagonal* matrix_or_null) {
   const int n = rod_.nodes();
   const auto un = static_cast<std::size_t>(n);
-  matrix.set_zero();
   residual.assign(un, Vector6d::Zero());
   // Nodes before `first` are prescribed together with their neighbours: they carry no unknowns and are skipped.
   const int first = leading_prescribed(loads, n);
-  matrix.set_first(first);
   const auto ufirst = static_cast<std::size_t>(first);
+  const bool with_matrix = matrix_or_null != nullptr;
+  if (with_matrix) {
+    matrix_or_null->set_zero();
+    matrix_or_null->set_first(first);
+  }
+  BlockTridiagonal& matrix = with_matrix ? *matrix_or_null : damping_;  // only dereferenced when with_matrix
 
-  // 1. Elastic forces and their exact tangent.
+  // 1. Elastic forces and their exact tangent, accumulated in place. Stiffness-proportional damping is viscous
+  // damping of the strain rates: the material stiffness B^T C B at the step's first iterate, frozen for the
+  // step. It is positive semi-definite (it never feeds energy in, even where the geometric stiffness is
+  // indefinite), its derivative is exact, and it vanishes for rigid motions.
+  const bool damping = store_damping && settings_.rayleigh_stiffness > 0.0;
+  if (damping) damping_.set_zero();
   for (int e = first; e + 1 < n; ++e) {
     const auto a = static_cast<std::size_t>(e);
-    const ElementForces ef = cosserat_element(trial.position[a], trial.orientation[a], trial.position[a + 1],
-                                              trial.orientation[a + 1], rod_.elements[a], Tangent::full);
-    residual[a] += ef.gradient_a;
-    residual[a + 1] += ef.gradient_b;
-    add_element(matrix, e, ef);
-  }
-  // Stiffness-proportional damping is viscous damping of the strain rates: the material stiffness B^T C B at
-  // the step's first iterate, frozen for the step. It is positive semi-definite (it never feeds energy in, even
-  // where the geometric stiffness is indefinite), its derivative is exact, and it vanishes for rigid motions.
-  if (store_damping && settings_.rayleigh_stiffness > 0.0) {
-    damping_.set_zero();
-    for (int e = first; e + 1 < n; ++e) {
-      const auto a = static_cast<std::size_t>(e);
-      add_element(damping_, e,
-                  cosserat_element(trial.position[a], trial.orientation[a], trial.position[a + 1],
-                                   trial.orientation[a + 1], rod_.elements[a], Tangent::material));
-    }
+    const ElementBlocks full{&matrix.diag(e), &matrix.upper(e), &matrix.lower(e + 1), &matrix.diag(e + 1)};
+    const ElementBlocks material{&damping_.diag(e), &damping_.upper(e), &damping_.lower(e + 1), &damping_.diag(e + 1)};
+    add_cosserat_element(trial.position[a], trial.orientation[a], trial.position[a + 1], trial.orientation[a + 1],
+                         rod_.elements[a], residual[a], residual[a + 1], with_matrix ? &full : nullptr,
+                         damping ? &material : nullptr);
   }
 
   // 2. Inertia and mass-proportional damping; velocities of the backward Euler step.
@@ -139,15 +146,16 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
     const Vector3d w = psi / h;
     velocity_[i].head<3>() = v;
     velocity_[i].tail<3>() = w;
-    velocity_jacobian[i] = so3::right_jacobian_inverse(psi);
 
     const double m = rod_.node_mass[i];
     residual[i].head<3>() += m * ((v - start.velocity[i]) / h + alpha * v);
-    matrix.diag(static_cast<int>(i)).topLeftCorner<3, 3>() += m * (1.0 / (h * h) + alpha / h) * Matrix3d::Identity();
-
     const Vector3d& J = rod_.node_inertia[i];
     const Vector3d Jw = J.cwiseProduct(w);
     residual[i].tail<3>() += J.cwiseProduct(w - start.angular_velocity[i]) / h + w.cross(Jw) + alpha * Jw;
+    if (!with_matrix) continue;
+
+    velocity_jacobian[i] = so3::right_jacobian_inverse(psi);
+    matrix.diag(static_cast<int>(i)).topLeftCorner<3, 3>() += m * (1.0 / (h * h) + alpha / h) * Matrix3d::Identity();
     const Matrix3d dres_dw = Matrix3d(J.asDiagonal()) * (1.0 / h + alpha) + so3::hat(w) * J.asDiagonal() - so3::hat(Jw);
     matrix.diag(static_cast<int>(i)).bottomRightCorner<3, 3>() += dres_dw * velocity_jacobian[i] / h;
   }
@@ -165,6 +173,7 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
     };
     for (std::size_t i = ufirst; i < un; ++i) {
       residual[i] += beta * ku[i];
+      if (!with_matrix) continue;
       const int ii = static_cast<int>(i);
       matrix.diag(ii) += beta * scaled(damping_.diag(ii), i);
       if (i > ufirst) matrix.lower(ii) += beta * scaled(damping_.lower(ii), i - 1);
@@ -177,16 +186,18 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
   for (const NodeDipole& d : rod_.dipoles) {
     if (d.node < first) continue;
     const auto i = static_cast<std::size_t>(d.node);
-    const DipoleWrench w = dipole_wrench(d, trial.position[i], trial.orientation[i], field, true);
+    const DipoleWrench w = dipole_wrench(d, trial.position[i], trial.orientation[i], field, with_matrix);
     residual[i] -= w.wrench;
-    matrix.diag(d.node) -= w.jacobian;
+    if (with_matrix) matrix.diag(d.node) -= w.jacobian;
   }
 
   // 5. Loads held constant over the step.
   for (std::size_t i = ufirst; i < loads.node_wrench.size() && i < un; ++i) residual[i] -= loads.node_wrench[i];
 
   // 6. Prescribed nodes take no increment; their residual is kept: it is the support's reaction.
-  for (const PrescribedNode& p : loads.prescribed) matrix.fix_node(p.node);
+  if (with_matrix) {
+    for (const PrescribedNode& p : loads.prescribed) matrix.fix_node(p.node);
+  }
 }
 
 bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double dt, const MagneticField& field,
@@ -214,9 +225,10 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
     return std::isfinite(norm) ? norm : std::numeric_limits<double>::infinity();
   };
 
-  assemble(start, state, dt, field, loads, true, residual_, matrix_);
+  pending_ = false;
+  assemble_into(start, state, dt, field, loads, true, residual_, &matrix_);
   double norm = newton_increment();
-  RodState trial = state;
+  RodState& trial = trial_;
   for (int iteration = 0; iteration < settings_.max_iterations; ++iteration) {
     ++stats.iterations;
     stats.increment = norm;
@@ -228,33 +240,58 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
     // Damped Newton with Deuflhard's natural monotonicity test: a step is taken when the simplified Newton
     // correction at the trial point (old factorisation, new residual) is smaller than this increment. Unlike a
     // residual norm it does not depend on how forces and torques, or stiff stretching and soft bending, are
-    // weighted against each other.
+    // weighted against each other. The full step, usually taken, is assembled with its Newton matrix; a damped
+    // trial only with its residual.
     double scale = 1.0;
+    double simplified = 0.0;
     for (;;) {
       trial.position = state.position;
       trial.orientation = state.orientation;
       retract(trial, increment_, scale);
-      assemble(start, trial, dt, field, loads, false, trial_residual_, trial_matrix_);
+      assemble_into(start, trial, dt, field, loads, false, trial_residual_, scale == 1.0 ? &trial_matrix_ : nullptr);
       right_hand_side(trial_residual_, trial_increment_);
       matrix_.solve(trial_increment_);
-      const double simplified = increment_norm(trial_increment_, length_scale_);
+      simplified = increment_norm(trial_increment_, length_scale_);
       if (std::isfinite(simplified) && simplified <= (1.0 - 0.25 * scale) * norm) break;
-      scale *= 0.5;
+      // The simplified correction grows about as the cube of the step where the stretching of a large rotation
+      // increment dominates: the step is cut to where that model meets the test, by 2 to 10 at a time.
+      const double ratio = simplified / norm;
+      scale *= std::isfinite(ratio) ? std::clamp(std::cbrt(0.75 / ratio), 0.25, 0.5) : 0.25;
       if (scale < 1.0 / 1024.0) return false;
     }
-    // The trial point's assembly is the next iterate's.
     state.position.swap(trial.position);
     state.orientation.swap(trial.orientation);
     std::swap(residual_, trial_residual_);
+    // Converged when a full step's simplified correction is below the tolerance and contracts (by 2 at least, so
+    // that what remains after it is smaller than the correction): the state takes that correction, and the new
+    // iterate's matrix is factorised only if the contact solve asks for it (newton_matrix()).
+    if (scale == 1.0 && simplified < settings_.newton_tolerance && simplified <= 0.5 * norm) {
+      stats.increment = simplified;
+      retract(state, trial_increment_, 1.0);
+      pending_ = true;
+      return true;
+    }
+    // The accepted point's assembly is the next iterate's (a damped step assembles its matrix now).
+    if (scale < 1.0) assemble_into(start, state, dt, field, loads, false, residual_, &trial_matrix_);
     std::swap(matrix_, trial_matrix_);
     norm = newton_increment();
   }
   return false;
 }
 
+const BlockTridiagonal& BackwardEulerStepper::newton_matrix() const {
+  if (pending_) {
+    pending_ = false;
+    // Should the last iterate's matrix be singular, the previous iterate's factorisation is kept.
+    if (trial_matrix_.factor()) std::swap(matrix_, trial_matrix_);
+  }
+  return matrix_;
+}
+
 void BackwardEulerStepper::substep(RodState& state, double dt, const MagneticField& field, const StepLoads& loads,
                                    int depth, StepStats& stats) {
-  const RodState start = state;
+  RodState& start = starts_[static_cast<std::size_t>(depth)];
+  start = state;
   if (newton(start, state, dt, field, loads, stats)) {
     for (std::size_t i = 0; i < state.position.size(); ++i) {
       state.velocity[i] = (state.position[i] - start.position[i]) / dt;
@@ -291,8 +328,8 @@ StepStats BackwardEulerStepper::step(RodState& state, double dt, const MagneticF
 
 const std::vector<Vector6d>& BackwardEulerStepper::residual_at(const RodState& start, const RodState& state, double dt,
                                                                const MagneticField& field, const StepLoads& loads) {
-  assemble(start, state, dt, field, loads, false, trial_residual_, trial_matrix_);
-  return trial_residual_;
+  assemble_into(start, state, dt, field, loads, false, reaction_, nullptr);
+  return reaction_;
 }
 
 RodEnergy BackwardEulerStepper::energy(const RodState& state, const MagneticField& field) const {

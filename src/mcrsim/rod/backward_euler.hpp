@@ -1,7 +1,7 @@
 #pragma once
 // Implicit time stepping of the rod: backward Euler on node poses, Newton iterations with the exact tangent,
-// a backtracking line search on the residual, and an O(n) block-tridiagonal solve per iteration. A step whose
-// Newton solve fails is retried as two half steps, recursively; when even the smallest substep fails the
+// damped by Deuflhard's natural monotonicity test, and an O(n) block-tridiagonal solve per iteration. A step
+// whose Newton solve fails is retried as two half steps, recursively; when even the smallest substep fails the
 // step throws SimulationError and the state is left as it was before the step.
 #include <Eigen/Core>
 #include <optional>
@@ -70,9 +70,11 @@ class BackwardEulerStepper {
   void static_forces(const RodState& state, const MagneticField& field, std::vector<Vector6d>& force,
                      BlockTridiagonal* stiffness) const;
 
-  // The Newton matrix factorised at the end of the last step (for contact compliance), and the residual there:
-  // at prescribed nodes it is the generalised force the support exerts on the rod.
-  const BlockTridiagonal& newton_matrix() const { return matrix_; }
+  // The Newton matrix of the last step's last iterate, factorised (for contact compliance), and the residual
+  // there: at prescribed nodes it is the generalised force the support exerts on the rod. The last iterate is
+  // the converged state less its final correction (smaller than the Newton tolerance). The factorisation is
+  // computed on the first call after a step (free motion never needs it).
+  const BlockTridiagonal& newton_matrix() const;
   const std::vector<Vector6d>& last_residual() const { return residual_; }
   // The residual of the step from `start` to `state` (e.g. after contact corrections): at prescribed nodes it is
   // the support's reaction.
@@ -84,14 +86,24 @@ class BackwardEulerStepper {
  private:
   bool newton(const RodState& start, RodState& state, double dt, const MagneticField& field, const StepLoads& loads,
               StepStats& stats);
+  // Residual, and the Newton matrix when `matrix` is not null.
+  void assemble_into(const RodState& start, const RodState& trial, double dt, const MagneticField& field,
+                     const StepLoads& loads, bool store_damping, std::vector<Vector6d>& residual,
+                     BlockTridiagonal* matrix);
   void substep(RodState& state, double dt, const MagneticField& field, const StepLoads& loads, int depth,
                StepStats& stats);
 
   const Rod& rod_;
   StepperSettings settings_;
   double length_scale_;
-  BlockTridiagonal matrix_, trial_matrix_, damping_;
-  std::vector<Vector6d> residual_, trial_residual_, increment_, trial_increment_, velocity_;
+  // matrix_ is factorised; trial_matrix_ holds the assembled matrix of the last iterate when `pending_` (the
+  // step ended on a simplified correction), factorised on demand by newton_matrix().
+  mutable BlockTridiagonal matrix_, trial_matrix_;
+  mutable bool pending_ = false;
+  BlockTridiagonal damping_;
+  std::vector<Vector6d> residual_, trial_residual_, increment_, trial_increment_, velocity_, reaction_;
+  RodState trial_;
+  std::vector<RodState> starts_;  // the start of the substep at each halving depth
 };
 
 }  // namespace mcrsim

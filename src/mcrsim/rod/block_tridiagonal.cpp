@@ -29,26 +29,18 @@ bool Lu6::compute(const Matrix6d& a) {
   return true;
 }
 
-void Lu6::solve_in_place(Vector6d& b) const {
-  double y[6];
+void Lu6::solve_in_place(Matrix6d& b) const {
+  // The same substitutions as for one column, on whole rows: six right-hand sides at a time.
+  Eigen::Matrix<double, 6, 6, Eigen::RowMajor> y;
   for (int i = 0; i < 6; ++i) {
-    double v = b[perm_[i]];
-    for (int j = 0; j < i; ++j) v -= lu_(i, j) * y[j];
-    y[i] = v;
+    y.row(i) = b.row(perm_[i]);
+    for (int j = 0; j < i; ++j) y.row(i) -= lu_(i, j) * y.row(j);
   }
   for (int i = 5; i >= 0; --i) {
-    double v = y[i];
-    for (int j = i + 1; j < 6; ++j) v -= lu_(i, j) * b[j];
-    b[i] = v / lu_(i, i);
+    for (int j = i + 1; j < 6; ++j) y.row(i) -= lu_(i, j) * y.row(j);
+    y.row(i) /= lu_(i, i);
   }
-}
-
-void Lu6::solve_in_place(Matrix6d& b) const {
-  for (int c = 0; c < 6; ++c) {
-    Vector6d col = b.col(c);
-    solve_in_place(col);
-    b.col(c) = col;
-  }
+  b = y;
 }
 
 void BlockTridiagonal::resize(int nodes) {
@@ -57,6 +49,7 @@ void BlockTridiagonal::resize(int nodes) {
   lower_.resize(n);
   upper_.resize(n);
   pivots_.resize(n);
+  inverse_.resize(n);
   coupling_.resize(n);
   set_zero();
 }
@@ -96,10 +89,9 @@ bool BlockTridiagonal::factor() {
     pivot = diag_[i];
     if (i > first) pivot.noalias() -= lower_[i] * coupling_[i - 1];
     if (!pivots_[i].compute(pivot)) return false;
-    if (i + 1 < n) {
-      coupling_[i] = upper_[i];
-      pivots_[i].solve_in_place(coupling_[i]);
-    }
+    inverse_[i].setIdentity();
+    pivots_[i].solve_in_place(inverse_[i]);
+    if (i + 1 < n) coupling_[i].noalias() = inverse_[i] * upper_[i];
   }
   return true;
 }
@@ -112,8 +104,7 @@ void BlockTridiagonal::solve(std::vector<Vector6d>& b) const {
   for (std::size_t i = first; i < n; ++i) {
     rhs = b[i];
     if (i > first) rhs.noalias() -= lower_[i] * b[i - 1];
-    pivots_[i].solve_in_place(rhs);
-    b[i] = rhs;
+    b[i].noalias() = inverse_[i] * rhs;
   }
   for (std::size_t i = n - 1; i-- > first;) b[i].noalias() -= coupling_[i] * b[i + 1];
 }

@@ -17,8 +17,20 @@ class Lu6 {
  public:
   // False when a pivot is zero, not finite, or below 1e-14 of the block's largest entry.
   bool compute(const Matrix6d& a);
-  void solve_in_place(Vector6d& b) const;
-  void solve_in_place(Matrix6d& b) const;  // column by column
+  void solve_in_place(Vector6d& b) const {
+    double y[6];
+    for (int i = 0; i < 6; ++i) {
+      double v = b[perm_[i]];
+      for (int j = 0; j < i; ++j) v -= lu_(i, j) * y[j];
+      y[i] = v;
+    }
+    for (int i = 5; i >= 0; --i) {
+      double v = y[i];
+      for (int j = i + 1; j < 6; ++j) v -= lu_(i, j) * b[j];
+      b[i] = v / lu_(i, i);
+    }
+  }
+  void solve_in_place(Matrix6d& b) const;  // six columns at a time
 
  private:
   Matrix6d lu_;
@@ -56,8 +68,9 @@ class BlockTridiagonal {
  private:
   std::vector<Matrix6d> diag_, lower_, upper_;
   int first_ = 0;
-  std::vector<Lu6> pivots_;  // LU of the Schur-complemented diagonal blocks
-  std::vector<Matrix6d> coupling_;                     // pivot_i^{-1} * upper_i
+  std::vector<Lu6> pivots_;        // LU of the Schur-complemented diagonal blocks
+  std::vector<Matrix6d> inverse_;  // their inverses (from the LU): a solve is then three small products per node
+  std::vector<Matrix6d> coupling_;  // pivot_i^{-1} * upper_i
 };
 
 }  // namespace mcrsim

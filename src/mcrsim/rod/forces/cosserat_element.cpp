@@ -1,5 +1,7 @@
 #include "mcrsim/rod/forces/cosserat_element.hpp"
 
+#include <cmath>
+
 #include "mcrsim/core/so3.hpp"
 
 namespace mcrsim {
@@ -8,26 +10,66 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using so3::hat;
 
-ElementForces cosserat_element(const Vector3d& xa, const Eigen::Quaterniond& qa, const Vector3d& xb,
-                               const Eigen::Quaterniond& qb, const ElementProperties& element, Tangent tangent) {
-  ElementForces out;
+namespace {
+
+// psi = log(qa^* qb) and the coefficients of its inverse Jacobians, from the relative quaternion: cot(theta/2)
+// and sin(theta/2) are its own components, so no further trigonometric function is evaluated.
+struct RelativeRotation {
+  Vector3d psi;
+  so3::LogJacobianCoefficients coef;
+};
+
+RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Quaterniond& qb) {
+  Eigen::Quaterniond q = qa.conjugate() * qb;
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // shortest rotation
+  const Vector3d u = q.vec();
+  const double s = u.norm();  // |q| sin(theta/2)
+  const double theta = 2.0 * std::atan2(s, q.w());
+  RelativeRotation out;
+  out.psi = (s < 1e-8 ? 2.0 / q.w() : theta / s) * u;  // as so3::log
+  if (theta < 0.05) {
+    out.coef = so3::log_jacobian_coefficients(theta);
+    return out;
+  }
+  const double t2 = theta * theta;
+  const double cot_half = q.w() / s;
+  const double sin_half2 = s * s / (q.w() * q.w() + s * s);
+  out.coef.c = 1.0 / t2 - cot_half / (2.0 * theta);
+  const double dc = -2.0 / (t2 * theta) + cot_half / (2.0 * t2) + 1.0 / (4.0 * theta * sin_half2);
+  out.coef.dc_over_theta = dc / theta;
+  return out;
+}
+
+// m.block(r, c) += a, for the four blocks of an element at once.
+template <int R, int C>
+void add_all(const ElementBlocks& b, const Matrix3d& aa, const Matrix3d& ab, const Matrix3d& ba, const Matrix3d& bb) {
+  b.aa->template block<3, 3>(R, C) += aa;
+  b.ab->template block<3, 3>(R, C) += ab;
+  b.ba->template block<3, 3>(R, C) += ba;
+  b.bb->template block<3, 3>(R, C) += bb;
+}
+
+}  // namespace
+
+double add_cosserat_element(const Vector3d& xa, const Eigen::Quaternion<double>& qa, const Vector3d& xb,
+                            const Eigen::Quaternion<double>& qb, const ElementProperties& element, Vector6d& ga,
+                            Vector6d& gb, const ElementBlocks* full, const ElementBlocks* material) {
   const double L = element.rest_length;
   const Matrix3d Ra = qa.toRotationMatrix();
   const Matrix3d Rb = qb.toRotationMatrix();
 
   // 1. Curvature and twist from the relative rotation.
-  const Vector3d psi = so3::log(qa.conjugate() * qb);
+  const RelativeRotation relative = relative_rotation(qa, qb);
+  const Vector3d& psi = relative.psi;
+  const so3::LogJacobianCoefficients& coef = relative.coef;
   const Vector3d Kl = element.bend_twist_stiffness / L;  // diagonal of K / L
   const Vector3d moment = Kl.cwiseProduct(psi);         // K kappa
-  const so3::LogJacobianCoefficients coef = so3::log_jacobian_coefficients(psi.norm());
   const Vector3d psi_x_m = psi.cross(moment);
   const Vector3d w = psi.cross(psi_x_m);
   // J_r^{-T} m and J_l^{-T} m: the moment pulled back onto each node's rotation increment.
   const Vector3d Fr = moment - 0.5 * psi_x_m + coef.c * w;
   const Vector3d Fl = moment + 0.5 * psi_x_m + coef.c * w;
-  out.energy = 0.5 * psi.dot(moment);
-  out.gradient_a.tail<3>() = -Fl;
-  out.gradient_b.tail<3>() = Fr;
+  double energy = 0.5 * psi.dot(moment);
 
   // 2. Stretch and shear in the mean of the two node frames.
   const Vector3d d = xb - xa;
@@ -37,46 +79,30 @@ ElementForces cosserat_element(const Vector3d& xa, const Eigen::Quaterniond& qa,
   const Vector3d& Cs = element.stretch_shear_stiffness;
   const Vector3d n = Cs.cwiseProduct(gamma);
   const Matrix3d P = 0.5 * (Ra + Rb);
-  out.energy += 0.5 * L * gamma.dot(n);
-  out.gradient_a.head<3>() = -P * n;
-  out.gradient_b.head<3>() = P * n;
-  out.gradient_a.tail<3>() += -0.5 * L * wa.cross(n);
-  out.gradient_b.tail<3>() += -0.5 * L * wb.cross(n);
-  if (tangent == Tangent::none) return out;
-  const bool geometric = tangent == Tangent::full;
+  energy += 0.5 * L * gamma.dot(n);
+  const Vector3d Pn = P * n;
+  ga.head<3>() -= Pn;
+  gb.head<3>() += Pn;
+  ga.tail<3>() -= Fl + 0.5 * L * wa.cross(n);
+  gb.tail<3>() += Fr - 0.5 * L * wb.cross(n);
+  if (!full && !material) return energy;
 
   // 3. Tangent of the bending part: D = d(J^{-T} K psi / L)/d psi, then the chain rule through
-  //    d psi / d delta_b = J_r^{-1}, d psi / d delta_a = -J_l^{-1}.
+  //    d psi / d delta_b = J_r^{-1}, d psi / d delta_a = -J_l^{-1}. Note J_r^{-T} = J_l^{-1}.
   const Matrix3d h = hat(psi);
   const Matrix3d h2 = h * h;
   const Matrix3d Jr_inv = Matrix3d::Identity() + 0.5 * h + coef.c * h2;
   const Matrix3d Jl_inv = Matrix3d::Identity() - 0.5 * h + coef.c * h2;
-  const Matrix3d KlM = Kl.asDiagonal();
-  const Matrix3d dw = psi * (moment.transpose() + psi.transpose() * KlM) + psi.dot(moment) * Matrix3d::Identity() -
-                      psi.squaredNorm() * KlM - 2.0 * moment * psi.transpose();
-  const Matrix3d common = KlM + coef.dc_over_theta * w * psi.transpose() + coef.c * dw;
-  const Matrix3d d_cross = -hat(moment) + h * KlM;  // d(psi x m)/d psi
-  // Material part: the moment's change through psi only, J^{-T} (K/L) J^{-1}.
-  const Matrix3d Dr = geometric ? Matrix3d(common - 0.5 * d_cross) : Matrix3d(Jr_inv.transpose() * KlM);
-  const Matrix3d Dl = geometric ? Matrix3d(common + 0.5 * d_cross) : Matrix3d(Jl_inv.transpose() * KlM);
+  const auto KlM = Kl.asDiagonal();
 
-  out.tangent_aa.setZero();
-  out.tangent_ab.setZero();
-  out.tangent_ba.setZero();
-  out.tangent_bb.setZero();
-  out.tangent_aa.bottomRightCorner<3, 3>() = Dl * Jl_inv;
-  out.tangent_ab.bottomRightCorner<3, 3>() = -Dl * Jr_inv;
-  out.tangent_ba.bottomRightCorner<3, 3>() = -Dr * Jl_inv;
-  out.tangent_bb.bottomRightCorner<3, 3>() = Dr * Jr_inv;
-
-  // 4. Tangent of the stretch-shear part: material part L B^T C B plus the geometric part at fixed n.
+  // 4. Tangent of the stretch-shear part: material part L B^T C B (the same in both tangents).
   // d gamma / d(x_a, delta_a, x_b, delta_b) = [-P^T/L, hat(wa)/2, P^T/L, hat(wb)/2]; the products are written
   // block by block so that they stay small fixed-size kernels.
   const Matrix3d PtL = P.transpose() / L;
   const Matrix3d Ba = 0.5 * hat(wa);
   const Matrix3d Bb = 0.5 * hat(wb);
   const auto C = Cs.asDiagonal();
-  const Matrix3d CP = L * (C * PtL);   // L C dgamma/dx_b
+  const Matrix3d CP = L * (C * PtL);  // L C dgamma/dx_b
   const Matrix3d CBa = L * (C * Ba);
   const Matrix3d CBb = L * (C * Bb);
   const Matrix3d xx = PtL.transpose() * CP;
@@ -85,35 +111,62 @@ ElementForces cosserat_element(const Vector3d& xa, const Eigen::Quaterniond& qa,
   const Matrix3d aa = Ba.transpose() * CBa;
   const Matrix3d ab = Ba.transpose() * CBb;
   const Matrix3d bb = Bb.transpose() * CBb;
-  auto add = [](Matrix6d& m, const Matrix3d& tl, const Matrix3d& tr, const Matrix3d& bl, const Matrix3d& br) {
-    m.topLeftCorner<3, 3>() += tl;
-    m.topRightCorner<3, 3>() += tr;
-    m.bottomLeftCorner<3, 3>() += bl;
-    m.bottomRightCorner<3, 3>() += br;
-  };
-  add(out.tangent_aa, xx, -x_a, -x_a.transpose(), aa);
-  add(out.tangent_ab, -xx, -x_b, x_a.transpose(), ab);
-  add(out.tangent_ba, -xx, x_a, -x_b.transpose(), ab.transpose());
-  add(out.tangent_bb, xx, x_b, x_b.transpose(), bb);
-  if (!geometric) return out;
+  const Matrix3d x_aT = x_a.transpose();
+  const Matrix3d x_bT = x_b.transpose();
+  const Matrix3d abT = ab.transpose();
+
+  if (material) {
+    // Material part of the bending tangent: the moment's change through psi only, J^{-T} (K/L) J^{-1}.
+    const Matrix3d Dr = Jl_inv * KlM;  // J_r^{-T} K/L
+    const Matrix3d Dl = Jr_inv * KlM;  // J_l^{-T} K/L
+    const Matrix3d DlJr = Dl * Jr_inv;
+    const Matrix3d DrJl = Dr * Jl_inv;
+    const ElementBlocks& m = *material;
+    add_all<0, 0>(m, xx, -xx, -xx, xx);
+    add_all<0, 3>(m, -x_a, -x_b, x_a, x_b);
+    add_all<3, 0>(m, -x_aT, x_aT, -x_bT, x_bT);
+    add_all<3, 3>(m, Dl * Jl_inv + aa, ab - DlJr, abT - DrJl, Dr * Jr_inv + bb);
+  }
+  if (!full) return energy;
+
+  // Exact bending tangent (material plus geometric).
+  const Vector3d pK = KlM * psi;  // = moment
+  const Matrix3d dw = psi * (moment.transpose() + pK.transpose()) + psi.dot(moment) * Matrix3d::Identity() -
+                      psi.squaredNorm() * Matrix3d(KlM) - 2.0 * moment * psi.transpose();
+  const Matrix3d common = Matrix3d(KlM) + coef.dc_over_theta * w * psi.transpose() + coef.c * dw;
+  const Matrix3d d_cross = -hat(moment) + h * KlM;  // d(psi x m)/d psi
+  const Matrix3d Dr = common - 0.5 * d_cross;
+  const Matrix3d Dl = common + 0.5 * d_cross;
+
+  // Geometric part of the stretch-shear tangent at fixed n.
   const Matrix3d nh = hat(n);
   const Matrix3d Ra_nh = 0.5 * Ra * nh;
   const Matrix3d Rb_nh = 0.5 * Rb * nh;
-  const Matrix3d nh_Ra = 0.5 * nh * Ra.transpose();
-  const Matrix3d nh_Rb = 0.5 * nh * Rb.transpose();
+  const Matrix3d nh_Ra = Ra_nh.transpose();  // (R nh)^T = -nh R^T: the sign is folded in below
+  const Matrix3d nh_Rb = Rb_nh.transpose();
+  const ElementBlocks& f = *full;
+  add_all<0, 0>(f, xx, -xx, -xx, xx);
   // rows x_a / x_b against delta_a / delta_b
-  out.tangent_aa.block<3, 3>(0, 3) += Ra_nh;
-  out.tangent_ab.block<3, 3>(0, 3) += Rb_nh;
-  out.tangent_ba.block<3, 3>(0, 3) -= Ra_nh;
-  out.tangent_bb.block<3, 3>(0, 3) -= Rb_nh;
-  // rows delta_a / delta_b against x_a / x_b
-  out.tangent_aa.block<3, 3>(3, 0) -= nh_Ra;
-  out.tangent_ab.block<3, 3>(3, 0) += nh_Ra;
-  out.tangent_ba.block<3, 3>(3, 0) -= nh_Rb;
-  out.tangent_bb.block<3, 3>(3, 0) += nh_Rb;
-  // rows delta against the same delta
-  out.tangent_aa.block<3, 3>(3, 3) += 0.5 * L * nh * hat(wa);
-  out.tangent_bb.block<3, 3>(3, 3) += 0.5 * L * nh * hat(wb);
+  add_all<0, 3>(f, Ra_nh - x_a, Rb_nh - x_b, x_a - Ra_nh, x_b - Rb_nh);
+  // rows delta_a / delta_b against x_a / x_b; 0.5 nh R^T = -(0.5 R nh)^T
+  add_all<3, 0>(f, nh_Ra - x_aT, x_aT - nh_Ra, nh_Rb - x_bT, x_bT - nh_Rb);
+  // rows delta against delta
+  add_all<3, 3>(f, Dl * Jl_inv + aa + 0.5 * L * nh * hat(wa), ab - Dl * Jr_inv, abT - Dr * Jl_inv,
+                Dr * Jr_inv + bb + 0.5 * L * nh * hat(wb));
+  return energy;
+}
+
+ElementForces cosserat_element(const Vector3d& xa, const Eigen::Quaterniond& qa, const Vector3d& xb,
+                               const Eigen::Quaterniond& qb, const ElementProperties& element, Tangent tangent) {
+  ElementForces out;
+  out.tangent_aa.setZero();
+  out.tangent_ab.setZero();
+  out.tangent_ba.setZero();
+  out.tangent_bb.setZero();
+  const ElementBlocks blocks{&out.tangent_aa, &out.tangent_ab, &out.tangent_ba, &out.tangent_bb};
+  out.energy = add_cosserat_element(xa, qa, xb, qb, element, out.gradient_a, out.gradient_b,
+                                    tangent == Tangent::full ? &blocks : nullptr,
+                                    tangent == Tangent::material ? &blocks : nullptr);
   return out;
 }
 

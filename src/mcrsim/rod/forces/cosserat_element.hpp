@@ -30,4 +30,18 @@ enum class Tangent {
 ElementForces cosserat_element(const Eigen::Vector3d& xa, const Eigen::Quaterniond& qa, const Eigen::Vector3d& xb,
                                const Eigen::Quaterniond& qb, const ElementProperties& element, Tangent tangent);
 
+// The four 6x6 blocks an element adds to a block-tridiagonal matrix: (a,a), (a,b), (b,a), (b,b).
+struct ElementBlocks {
+  Matrix6d* aa;
+  Matrix6d* ab;
+  Matrix6d* ba;
+  Matrix6d* bb;
+};
+
+// The same element, accumulated in place (the assembly kernel): adds the gradient to ga and gb, the exact
+// tangent to `full` and the material tangent to `material` when they are given; returns the energy.
+double add_cosserat_element(const Eigen::Vector3d& xa, const Eigen::Quaterniond& qa, const Eigen::Vector3d& xb,
+                            const Eigen::Quaterniond& qb, const ElementProperties& element, Vector6d& ga,
+                            Vector6d& gb, const ElementBlocks* full, const ElementBlocks* material);
+
 }  // namespace mcrsim
