@@ -18,10 +18,40 @@ using Eigen::Vector3d;
 
 namespace {
 
-void retract(RodState& s, const std::vector<Vector6d>& increment, double scale) {
-  for (std::size_t i = 0; i < s.position.size(); ++i) {
-    s.position[i] += scale * increment[i].head<3>();
-    s.orientation[i] = (s.orientation[i] * so3::exp(scale * increment[i].tail<3>())).normalized();
+// Applies scale * increment to the state. Positions follow the rotation of each element chord to second order:
+// node i+1 moves by its increment plus the accumulated difference between the chord rotated by the element's
+// mean rotation increment and its linearisation, exp(w) d - d - w x d (zero at prescribed nodes, which stay
+// where they are). To first order this is the plain update x += dx, so the Newton direction and the solution
+// are unchanged; but a node chain that swings through a large angle keeps its element lengths instead of
+// stretching along the tangent lines, the nonlinearity that otherwise forces damped steps.
+void retract(RodState& s, const std::vector<Vector6d>& increment, double scale, const std::vector<char>& prescribed,
+             bool follow_chords) {
+  const std::size_t n = s.position.size();
+  if (!follow_chords) {
+    for (std::size_t i = 0; i < n; ++i) {
+      s.position[i] += scale * increment[i].head<3>();
+      s.orientation[i] = (s.orientation[i] * so3::exp(scale * increment[i].tail<3>())).normalized();
+    }
+    return;
+  }
+  Vector3d carry = Vector3d::Zero();
+  Vector3d previous_x = Vector3d::Zero();  // position of node i-1 before the update
+  Vector3d previous_w = Vector3d::Zero();  // world rotation increment of node i-1
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vector3d delta = scale * increment[i].tail<3>();
+    const Vector3d w = s.orientation[i] * delta;
+    const Vector3d x = s.position[i];
+    if (prescribed[i]) {
+      carry.setZero();
+    } else if (i > 0) {
+      const Vector3d d = x - previous_x;
+      const Vector3d we = 0.5 * (previous_w + w);
+      carry += so3::exp(we) * d - d - we.cross(d);
+    }
+    previous_x = x;
+    previous_w = w;
+    s.position[i] = x + scale * increment[i].head<3>() + carry;
+    s.orientation[i] = (s.orientation[i] * so3::exp(delta)).normalized();
   }
 }
 
@@ -201,15 +231,17 @@ void BackwardEulerStepper::assemble_into(const RodState& start, const RodState& 
 }
 
 bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double dt, const MagneticField& field,
-                                  const StepLoads& loads, StepStats& stats) {
+                                  const StepLoads& loads, bool follow_chords, StepStats& stats) {
   // Newton starts from the previous state (a constant-velocity predictor overshoots when a stiff rod whips);
   // prescribed nodes start at their targets.
   const std::size_t n = state.position.size();
   state.position = start.position;
   state.orientation = start.orientation;
+  prescribed_.assign(n, 0);
   for (const PrescribedNode& p : loads.prescribed) {
     state.position[static_cast<std::size_t>(p.node)] = p.position;
     state.orientation[static_cast<std::size_t>(p.node)] = p.orientation;
+    prescribed_[static_cast<std::size_t>(p.node)] = 1;
   }
 
   // Newton increment from the assembled residual_ and matrix_: factorise, solve.
@@ -234,7 +266,7 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
     stats.increment = norm;
     if (!std::isfinite(norm)) return false;
     if (norm < settings_.newton_tolerance) {
-      retract(state, increment_, 1.0);
+      retract(state, increment_, 1.0, prescribed_, follow_chords);
       return true;
     }
     // Damped Newton with Deuflhard's natural monotonicity test: a step is taken when the simplified Newton
@@ -247,7 +279,7 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
     for (;;) {
       trial.position = state.position;
       trial.orientation = state.orientation;
-      retract(trial, increment_, scale);
+      retract(trial, increment_, scale, prescribed_, follow_chords);
       assemble_into(start, trial, dt, field, loads, false, trial_residual_, scale == 1.0 ? &trial_matrix_ : nullptr);
       right_hand_side(trial_residual_, trial_increment_);
       matrix_.solve(trial_increment_);
@@ -267,7 +299,7 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
     // iterate's matrix is factorised only if the contact solve asks for it (newton_matrix()).
     if (scale == 1.0 && simplified < settings_.newton_tolerance && simplified <= 0.5 * norm) {
       stats.increment = simplified;
-      retract(state, trial_increment_, 1.0);
+      retract(state, trial_increment_, 1.0, prescribed_, follow_chords);
       pending_ = true;
       return true;
     }
@@ -292,7 +324,9 @@ void BackwardEulerStepper::substep(RodState& state, double dt, const MagneticFie
                                    int depth, StepStats& stats) {
   RodState& start = starts_[static_cast<std::size_t>(depth)];
   start = state;
-  if (newton(start, state, dt, field, loads, stats)) {
+  // The chord-following update first; should it fail (it can lead a quasi-static solve with large rotation
+  // increments astray), the plain update x += dx, before the step is cut.
+  if (newton(start, state, dt, field, loads, true, stats) || newton(start, state, dt, field, loads, false, stats)) {
     for (std::size_t i = 0; i < state.position.size(); ++i) {
       state.velocity[i] = (state.position[i] - start.position[i]) / dt;
       state.angular_velocity[i] = so3::log(start.orientation[i].conjugate() * state.orientation[i]) / dt;

@@ -84,8 +84,9 @@ class BackwardEulerStepper {
   const StepperSettings& settings() const { return settings_; }
 
  private:
+  // follow_chords: positions follow the rotation of the element chords to second order (see retract()).
   bool newton(const RodState& start, RodState& state, double dt, const MagneticField& field, const StepLoads& loads,
-              StepStats& stats);
+              bool follow_chords, StepStats& stats);
   // Residual, and the Newton matrix when `matrix` is not null.
   void assemble_into(const RodState& start, const RodState& trial, double dt, const MagneticField& field,
                      const StepLoads& loads, bool store_damping, std::vector<Vector6d>& residual,
@@ -103,6 +104,7 @@ class BackwardEulerStepper {
   BlockTridiagonal damping_;
   std::vector<Vector6d> residual_, trial_residual_, increment_, trial_increment_, velocity_, reaction_;
   RodState trial_;
+  std::vector<char> prescribed_;  // per node, for the step being solved
   std::vector<RodState> starts_;  // the start of the substep at each halving depth
 };
 
