@@ -36,12 +36,13 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
   for (const PrescribedNode& p : loads.prescribed) prescribed[static_cast<std::size_t>(p.node)] = true;
 
   // Keep per segment the closest candidate of each distinct wall direction (a channel's floor and ceiling are
-  // two), and only candidates of segments that can move.
+  // two), and only candidates of segments whose nodes both move.
   std::vector<const ContactCandidate*> kept;
   {
     std::vector<const ContactCandidate*> sorted;
     for (const ContactCandidate& c : candidates_) {
-      if (prescribed[static_cast<std::size_t>(c.segment)] && prescribed[static_cast<std::size_t>(c.segment + 1)]) continue;
+      // A segment with a prescribed end is guided by the entry (it passes through the port in the wall).
+      if (prescribed[static_cast<std::size_t>(c.segment)] || prescribed[static_cast<std::size_t>(c.segment + 1)]) continue;
       sorted.push_back(&c);
     }
     std::stable_sort(sorted.begin(), sorted.end(), [](const ContactCandidate* a, const ContactCandidate* b) {

@@ -132,11 +132,12 @@ void Simulation::solve_step(double dt, int depth) {
     contact_wrench_ = std::move(wrench);
 
     // No tunnelling: a node chain that crossed a wall during the step is redone in two half steps.
-    // Only the part through the entry point moves freely; the line outside the body is not checked.
-    const auto first = static_cast<std::size_t>(loads_.prescribed.back().node);
+    // Only the free nodes beyond the entry are checked: the segment from the last prescribed node passes
+    // through the entry port, which may lie in a wall.
+    const auto first = static_cast<std::size_t>(loads_.prescribed.back().node) + 1;
     const std::span<const Eigen::Vector3d> before(start.position.data() + first, start.position.size() - first);
     const std::span<const Eigen::Vector3d> after(state_.position.data() + first, state_.position.size() - first);
-    const WallCrossing crossing = first_wall_crossing(contact_->mesh(), before, after);
+    const WallCrossing crossing = before.empty() ? WallCrossing{} : first_wall_crossing(contact_->mesh(), before, after);
     if (crossing.crossed && depth < kMaxTunnellingHalvings) {
       state_ = start;
       contact_wrench_ = start_wrench;
