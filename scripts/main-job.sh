@@ -17,7 +17,7 @@ anatomy=$(sed -n 's/^task: *{ *anatomy: *\([a-z_]*\).*/\1/p' "$scene")
 plot_args=()
 if [ -n "$anatomy" ]; then
   "$mcrsim" anatomy "$anatomy" --out "$out/anatomy" > /dev/null
-  plot_args=(--centerline "$out/anatomy/${anatomy}_centerline.csv")
+  plot_args=(--centerline "$out/anatomy/${anatomy}_centerline.csv" --mesh "$out/anatomy/${anatomy}.stl")
 fi
 /usr/bin/python3 scripts/plot_run.py "$out" "${plot_args[@]}"
 echo "results in $out: tip.csv shapes.csv contacts.csv advancer.csv summary.json tip_trajectory.png time_series.png"

@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
 """Plots of one mcrsim run folder.
 
-Usage: plot_run.py RUN_DIR [--centerline NAME_centerline.csv]
+Usage: plot_run.py RUN_DIR [--centerline NAME_centerline.csv] [--mesh NAME.stl]
 
 Reads tip.csv, shapes.csv, inputs_applied.csv, advancer.csv and contacts.csv from RUN_DIR and writes beside
 them:
-  tip_trajectory.png  the tip path and instrument snapshots in two views, over the anatomy's lumen when a
-                      centerline file (from `mcrsim anatomy NAME --out DIR`) is given;
+  tip_trajectory.png  the tip path and instrument snapshots in two views, over the anatomy when its
+                      centerline and mesh (from `mcrsim anatomy NAME --out DIR`, metres) are given: the
+                      lumen's silhouette for vessels, the walls cut at the instrument's height for flat
+                      phantoms;
   time_series.png     desired field, inserted length, advancer force and contact forces over time.
 """
 import argparse
@@ -44,12 +46,47 @@ def draw_lumen(ax, centerline, a, b):
         ax.plot(c[a] * 1e3, c[b] * 1e3, color="#a59f95", lw=0.6, ls="--", zorder=1)
 
 
-def trajectory(run, tip, shapes, centerline):
+def read_stl(path):
+    """Triangles (n, 3, 3) of a binary STL."""
+    data = Path(path).read_bytes()
+    count = int(np.frombuffer(data, dtype="<u4", count=1, offset=80)[0])
+    record = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+    return np.frombuffer(data, dtype=record, count=count, offset=84)["v"].astype(float)
+
+
+def draw_walls(ax, triangles, a, b, height):
+    """The walls of a flat phantom in the top view: the triangles cut by the plane z = height."""
+    axis = {"x": 0, "y": 1, "z": 2}
+    z = triangles[:, :, 2] - height
+    segments = []
+    for tri, d in zip(triangles, z):
+        points = []
+        for i, j in ((0, 1), (1, 2), (2, 0)):
+            if (d[i] < 0) != (d[j] < 0):
+                f = d[i] / (d[i] - d[j])
+                points.append(tri[i] + f * (tri[j] - tri[i]))
+        if len(points) == 2:
+            segments.append(points)
+    for p, q in segments:
+        ax.plot([p[axis[a]] * 1e3, q[axis[a]] * 1e3], [p[axis[b]] * 1e3, q[axis[b]] * 1e3], color="#6b655c", lw=1.0,
+                zorder=1)
+
+
+def flat(triangles):
+    return triangles is not None and np.ptp(triangles[:, :, 2]) < 0.1 * np.ptp(triangles[:, :, 0])
+
+
+def trajectory(run, tip, shapes, centerline, triangles):
     steps = np.unique(shapes["step"])
     picks = steps[np.linspace(0, len(steps) - 1, min(8, len(steps))).astype(int)]
     fig, axes = plt.subplots(1, 2, figsize=(12, 7))
     for ax, (a, b, title) in zip(axes, views(shapes)):
-        if centerline is not None:
+        if flat(triangles):
+            if b == "y":
+                draw_walls(ax, triangles, a, b, np.median(tip["z"]))
+            else:
+                ax.axhspan(triangles[:, :, 2].min() * 1e3, triangles[:, :, 2].max() * 1e3, color="#d9d4cc", zorder=0)
+        elif centerline is not None:
             draw_lumen(ax, centerline, a, b)
         for i, step in enumerate(picks):
             s = shapes[shapes["step"] == step]
@@ -61,11 +98,14 @@ def trajectory(run, tip, shapes, centerline):
         ax.set_ylabel(f"{b} [mm]")
         ax.set_title(title)
         # Frame the anatomy (else the inside of the instrument): the part outside the body can be long.
-        if centerline is not None:
+        if triangles is not None:
+            axis = {"x": 0, "y": 1, "z": 2}
+            frame_a, frame_b = triangles[:, :, axis[a]].ravel(), triangles[:, :, axis[b]].ravel()
+        elif centerline is not None:
             frame_a, frame_b = centerline[a], centerline[b]
         else:
             frame_a, frame_b = np.append(shapes[a], tip[a]), np.append(shapes[b], tip[b])
-        margin = 0.08 * max(np.ptp(frame_a), np.ptp(frame_b), 1e-3) + 0.01
+        margin = 0.05 * max(np.ptp(frame_a), np.ptp(frame_b), 1e-3) + 0.005
         ax.set_xlim((frame_a.min() - margin) * 1e3, (frame_a.max() + margin) * 1e3)
         ax.set_ylim((frame_b.min() - margin) * 1e3, (frame_b.max() + margin) * 1e3)
         ax.set_aspect("equal", adjustable="box")
@@ -112,6 +152,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_dir")
     parser.add_argument("--centerline", help="NAME_centerline.csv of the anatomy (branch,name,s,x,y,z,radius)")
+    parser.add_argument("--mesh", help="NAME.stl of the anatomy (binary, metres)")
     args = parser.parse_args()
     run = Path(args.run_dir)
     centerline = None
@@ -119,7 +160,8 @@ def main():
         centerline = np.genfromtxt(args.centerline, delimiter=",", names=True, dtype=None, encoding="utf-8")
     tip = read(run / "tip.csv")
     shapes = read(run / "shapes.csv")
-    trajectory(run, tip, shapes, centerline)
+    triangles = read_stl(args.mesh) if args.mesh else None
+    trajectory(run, tip, shapes, centerline, triangles)
     contacts_file = run / "contacts.csv"
     contacts = read(contacts_file) if contacts_file.stat().st_size > 60 else np.zeros(0)
     time_series(run, read(run / "inputs_applied.csv"), read(run / "advancer.csv"), contacts)

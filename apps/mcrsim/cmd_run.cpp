@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 
 #include "commands.hpp"
 #include "mcrsim/anatomy/anatomy.hpp"
@@ -43,6 +44,8 @@ std::optional<Autopilot> make_autopilot(const Scene& scene, const RunOptions& o)
   settings.planar = scene.anatomy.rfind("planar", 0) == 0;
   try {
     return Autopilot(a, target, settings);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(scene.file.string(), "task.target", std::string("a target the autopilot can reach: ") + e.what());
   } catch (const std::out_of_range&) {
     std::string names;
     for (const anatomy::Target& t : a.targets) names += (names.empty() ? "" : ", ") + t.name();

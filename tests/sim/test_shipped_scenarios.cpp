@@ -70,13 +70,14 @@ TEST_P(ShippedScenario, AchievesItsTaskInsideTheAnatomy) {
   EXPECT_LT(o.max_contact_force, 1.0) << GetParam();
 }
 
+std::string scene_name(const testing::TestParamInfo<std::string>& p) { return p.param.substr(0, p.param.find('.')); }
+
+INSTANTIATE_TEST_SUITE_P(Planar, ShippedScenario,
+                         testing::Values("planar_calibration.yaml", "planar_vasculature.yaml", "planar_freeform.yaml"),
+                         scene_name);
 INSTANTIATE_TEST_SUITE_P(AorticArch, ShippedScenario,
                          testing::Values("aortic_arch_short.yaml", "aortic_arch_medium.yaml", "aortic_arch_long.yaml"),
-                         [](const testing::TestParamInfo<std::string>& p) {
-                           std::string name = p.param.substr(0, p.param.find('.'));
-                           std::replace(name.begin(), name.end(), '-', '_');
-                           return name;
-                         });
+                         scene_name);
 
 }  // namespace
 }  // namespace mcrsim

@@ -37,9 +37,10 @@ int parent_of(const anatomy::Anatomy& a, std::size_t c) {
   double best_distance = 1e-4;  // a branch starts on its parent's centerline
   for (std::size_t p = 0; p < a.centerlines.size(); ++p) {
     if (p == c) continue;
-    const double d = a.centerlines[p].project(a.centerlines[c].points().front()).distance;
-    if (d < best_distance && (p < c || a.centerlines[p].points().front() != a.centerlines[c].points().back())) {
-      best_distance = d;
+    // A sibling that starts where `c` starts is not its parent.
+    const anatomy::CenterlineProjection on = a.centerlines[p].project(a.centerlines[c].points().front());
+    if (on.distance < best_distance && on.s > 1e-6) {
+      best_distance = on.distance;
       best = static_cast<int>(p);
     }
   }
@@ -99,6 +100,7 @@ Centerline target_path(const anatomy::Anatomy& a, const std::string& target_name
 Autopilot::Autopilot(const anatomy::Anatomy& anatomy, const std::string& target, AutopilotSettings settings)
     : path_(target_path(anatomy, target)), settings_(settings), s_target_(path_.length()) {
   const anatomy::Target& region = anatomy.target(target);
+  for (const Centerline& c : anatomy.centerlines) ball_target_ = ball_target_ && c.name() != target;
   for (std::size_t i = 0; i < path_.size(); ++i) {
     if (region.contains(path_.points()[i])) {
       s_target_ = path_.arc_length()[i];
@@ -164,7 +166,10 @@ InputSample Autopilot::command(const Simulation& sim) {
   out.insertion_speed = settings_.insertion_speed * std::clamp(std::cos(error), 0.25, 1.0);
   const double off = std::sqrt(best) - path_.radius(s_);
   if (off > settings_.off_path_margin) out.insertion_speed = -settings_.insertion_speed;
-  if (sim.has_target() && sim.tip_in_target() && stop_at_ < 0.0) stop_at_ = sim.inserted_length() + settings_.overshoot;
+  // Into a branch the tip goes a little further; a ball (an aneurysm, a goal) is entered and held.
+  if (sim.has_target() && sim.tip_in_target() && stop_at_ < 0.0) {
+    stop_at_ = sim.inserted_length() + (ball_target_ ? 0.0 : settings_.overshoot);
+  }
   if (stop_at_ >= 0.0 && sim.inserted_length() >= stop_at_) out.insertion_speed = 0.0;
   return out;
 }

@@ -25,7 +25,7 @@ struct AutopilotSettings {
   double lead = 0.0;               // the field leads the look-ahead direction by lead x (direction error)
   double max_lead_angle = 1.0;     // rad, largest angle between the field and the look-ahead direction
   double off_path_margin = 0.003;  // m beyond the lumen radius: the tip is in a wrong branch, pull back
-  double overshoot = 0.015;        // m: inserted this far past the point where the tip reached the target, then stop
+  double overshoot = 0.015;        // m: inserted this far into a branch target after reaching it, then stop
   double smoothing = 0.25;         // s, time constant of the field command's lag
   bool planar = false;             // keep the field in the plane z = 0 (planar phantoms)
 };
@@ -51,6 +51,7 @@ class Autopilot {
   AutopilotSettings settings_;
   double s_ = 0.0;
   double s_target_ = 0.0;  // arc length where the path enters the target region
+  bool ball_target_ = true;  // the target is a ball (no centerline of its name)
   double stop_at_ = -1.0;
   Eigen::Vector3d field_ = Eigen::Vector3d::Zero();
   bool started_ = false;  // inserted length at which to stop (after reaching the target)
