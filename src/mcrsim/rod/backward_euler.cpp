@@ -286,7 +286,7 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
       simplified = increment_norm(trial_increment_, length_scale_);
       if (std::isfinite(simplified) && simplified <= (1.0 - 0.25 * scale) * norm) break;
       // The simplified correction grows about as the cube of the step where the stretching of a large rotation
-      // increment dominates: the step is cut to where that model meets the test, by 2 to 10 at a time.
+      // increment dominates: the step is cut to where that model meets the test, by 2 to 4 at a time.
       const double ratio = simplified / norm;
       scale *= std::isfinite(ratio) ? std::clamp(std::cbrt(0.75 / ratio), 0.25, 0.5) : 0.25;
       if (scale < 1.0 / 1024.0) return false;
