@@ -51,8 +51,7 @@ struct RodOnFloor {
   double step(double dt) {
     const RodState start = state;
     stepper.step(state, dt, field, loads);
-    std::vector<Vector6d> wrench;
-    const auto contacts = contact.correct(rod, start, state, stepper.newton_matrix(), loads, {}, wrench);
+    const auto contacts = contact.correct(rod, start, state, stepper.newton_matrix(), loads);
     for (std::size_t i = 0; i < state.position.size(); ++i) state.velocity[i] = (state.position[i] - start.position[i]) / dt;
     double normal = 0.0;
     friction_x = 0.0;

@@ -16,11 +16,12 @@ RodContactSolver::RodContactSolver(CollisionMesh mesh, RodContactSettings settin
     : mesh_(std::move(mesh)), settings_(settings) {}
 
 std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState& start, RodState& state,
-                                                  const BlockTridiagonal& matrix, const StepLoads& loads,
-                                                  const std::vector<Vector6d>& preload,
-                                                  std::vector<Vector6d>& wrench) {
-  // 1. Detection on the free motion.
+                                                  const BlockTridiagonal& matrix, const StepLoads& loads) {
   const int n = rod.nodes();
+  std::vector<bool> prescribed(static_cast<std::size_t>(n), false);
+  for (const PrescribedNode& p : loads.prescribed) prescribed[static_cast<std::size_t>(p.node)] = true;
+
+  // 1. Detection on the free motion.
   segments_.resize(static_cast<std::size_t>(n - 1));
   for (int e = 0; e + 1 < n; ++e) {
     const auto u = static_cast<std::size_t>(e);
@@ -32,17 +33,16 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
   options.max_penetration = settings_.max_penetration;
   mesh_.proximity(segments_, options, candidates_);
 
-  std::vector<bool> prescribed(static_cast<std::size_t>(n), false);
-  for (const PrescribedNode& p : loads.prescribed) prescribed[static_cast<std::size_t>(p.node)] = true;
-
   // Keep per segment the closest candidate of each distinct wall direction (a channel's floor and ceiling are
-  // two), and only candidates of segments whose nodes both move.
+  // two), and only candidates of segments that can move, beyond the entry port.
   std::vector<const ContactCandidate*> kept;
   {
     std::vector<const ContactCandidate*> sorted;
     for (const ContactCandidate& c : candidates_) {
-      // A segment with a prescribed end is guided by the entry (it passes through the port in the wall).
-      if (prescribed[static_cast<std::size_t>(c.segment)] || prescribed[static_cast<std::size_t>(c.segment + 1)]) continue;
+      const bool fixed_a = prescribed[static_cast<std::size_t>(c.segment)];
+      const bool fixed_b = prescribed[static_cast<std::size_t>(c.segment + 1)];
+      if (fixed_a && fixed_b) continue;
+      if ((fixed_a || fixed_b) && (c.axis_point - settings_.port).dot(settings_.port_axis) < 0.0) continue;
       sorted.push_back(&c);
     }
     std::stable_sort(sorted.begin(), sorted.end(), [](const ContactCandidate* a, const ContactCandidate* b) {
@@ -65,30 +65,8 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
       i = j;
     }
   }
-  // The motion that taking the preload out again would cause, A^-1 preload (zero without one).
-  std::vector<Vector6d> released(static_cast<std::size_t>(n), Vector6d::Zero());
-  bool has_preload = false;
-  for (std::size_t i = 0; i < preload.size() && i < released.size(); ++i) {
-    if (prescribed[i]) continue;
-    released[i] = preload[i];
-    has_preload = has_preload || !preload[i].isZero();
-  }
-  if (has_preload) matrix.solve(released);
-  wrench.resize(static_cast<std::size_t>(n), Vector6d::Zero());
-  auto move_by = [&](const std::vector<Vector6d>& dq, double sign) {
-    for (int i = 0; i < n; ++i) {
-      const auto u = static_cast<std::size_t>(i);
-      if (prescribed[u]) continue;
-      state.position[u] += sign * dq[u].head<3>();
-      state.orientation[u] = (state.orientation[u] * so3::exp(sign * dq[u].tail<3>())).normalized();
-    }
-  };
-
   std::vector<RodContact> contacts;
-  if (kept.empty()) {
-    if (has_preload) move_by(released, -1.0);
-    return contacts;
-  }
+  if (kept.empty()) return contacts;
 
   // 2. Contact frames, Jacobians (the rod surface point facing the wall) and the Delassus matrix.
   const std::size_t k = kept.size();
@@ -108,11 +86,10 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     jacobians[c] = contact_jacobian(cand, frame, rod.elements[a].outer_radius, state.orientation[a],
                                     state.orientation[a + 1]);
     const Vector3d slide = jacobians[c].block_a * moved[a] + jacobians[c].block_b * moved[a + 1];
-    const Vector3d unload = jacobians[c].block_a * released[a] + jacobians[c].block_b * released[a + 1];
     const auto row = static_cast<Eigen::Index>(3 * c);
-    free_motion[row] = cand.gap - settings_.distance - unload[0];
-    free_motion[row + 1] = slide[1] - unload[1];
-    free_motion[row + 2] = slide[2] - unload[2];
+    free_motion[row] = cand.gap - settings_.distance;
+    free_motion[row + 1] = slide[1];
+    free_motion[row + 2] = slide[2];
   }
   std::vector<Vector6d> rhs(static_cast<std::size_t>(n));
   auto spread = [&](std::size_t c, const Vector3d& lambda) {  // H_c^T lambda into the node wrenches
@@ -177,13 +154,13 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     out.gap = kept[c]->gap;
     if (out.normal_force > 0.0) contacts.push_back(out);
   }
+  matrix.solve(rhs);
   for (int i = 0; i < n; ++i) {
     const auto u = static_cast<std::size_t>(i);
-    wrench[u] += rhs[u];
-    if (u < preload.size() && !prescribed[u]) rhs[u] -= preload[u];
+    if (prescribed[u]) continue;
+    state.position[u] += rhs[u].head<3>();
+    state.orientation[u] = (state.orientation[u] * so3::exp(rhs[u].tail<3>())).normalized();
   }
-  matrix.solve(rhs);
-  move_by(rhs, 1.0);
   return contacts;
 }
 

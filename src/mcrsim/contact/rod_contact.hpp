@@ -5,7 +5,6 @@
 //      (one O(n) block-tridiagonal solve per contact direction);
 //   3. Coulomb friction: projected Gauss-Seidel on gaps (normal) and step displacements (tangential);
 //   4. correction: dq = A^-1 H^T lambda, so the corrected state closes every gap to `distance`.
-// The free motion may carry the previous step's contact wrench (a warm start in force space, see correct()).
 #include <Eigen/Core>
 #include <vector>
 
@@ -23,6 +22,10 @@ struct RodContactSettings {
   double sample_spacing = 1e-3;   // probe spacing along the rod's axis, m
   int max_per_segment = 3;        // distinct wall directions kept per segment
   double max_penetration = 2e-3;  // axis this far behind a wall still counts as penetrating it, m
+  // The entry port: on a segment from a prescribed node, contacts behind the port (the part of the segment
+  // still on the insertion line outside, passing through the port in the wall) are left out.
+  Eigen::Vector3d port = Eigen::Vector3d::Zero();
+  Eigen::Vector3d port_axis = Eigen::Vector3d::Zero();  // insertion direction; zero: no port
 };
 
 struct RodContact {
@@ -42,14 +45,8 @@ class RodContactSolver {
   // Corrects `state` (free motion from `start` over one step) for the contacts found at it. `matrix` is the
   // factorised Newton matrix of that free motion; `loads.prescribed` nodes do not move. Returns the contacts
   // with their forces: A is in force units, so the multipliers are forces (N).
-  //
-  // `preload` (one generalised force per node, or empty) is a contact wrench the free motion already carried,
-  // usually the previous step's: the correction takes it out again, dq = A^-1 (H^T lambda - preload), so the
-  // result is the same linearised contact problem, but the free motion stays near the walls instead of
-  // springing through them. H^T lambda of the contacts found is added to `wrench` (sized to the nodes).
   std::vector<RodContact> correct(const Rod& rod, const RodState& start, RodState& state,
-                                  const BlockTridiagonal& matrix, const StepLoads& loads,
-                                  const std::vector<Vector6d>& preload, std::vector<Vector6d>& wrench);
+                                  const BlockTridiagonal& matrix, const StepLoads& loads);
 
   const CollisionMesh& mesh() const { return mesh_; }
   const RodContactSettings& settings() const { return settings_; }

@@ -1,6 +1,7 @@
 #include "mcrsim/sim/simulation.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <span>
 #include <sstream>
 
@@ -16,6 +17,7 @@ namespace mcrsim {
 namespace {
 constexpr int kMaxTunnellingHalvings = 4;
 constexpr int kContactPasses = 3;
+constexpr double kMaxCorrection = 2e-2;  // m: a larger contact correction is redone in smaller steps
 constexpr double kPenetrationTolerance = 1e-6;  // m
 
 std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& rod,
@@ -41,6 +43,12 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
   double radius = 1.0;
   for (const ElementProperties& e : rod.elements) radius = std::min(radius, e.outer_radius);
   settings.sample_spacing = std::max(radius, 2e-4);  // a probe every rod radius, so curved walls are seen
+  // An axis up to four radii behind a wall still counts as in it (a thin guidewire only queries nearby walls).
+  settings.max_penetration = std::min(settings.max_penetration, 4.0 * radius);
+  if (scene.instrument.insertion) {
+    settings.port = scene.instrument.base.position;
+    settings.port_axis = scene.instrument.base.orientation * Eigen::Vector3d::UnitX();
+  }
   return std::make_unique<RodContactSolver>(CollisionMesh(std::move(all)), settings);
 }
 }  // namespace
@@ -95,10 +103,12 @@ void Simulation::prescribe_outside_nodes() {
 
 Eigen::Vector3d Simulation::distal_magnet_position() const {
   if (rod_.magnet_dipoles == 0) return state_.position.back();
+  // The magnet furthest along the instrument: its node's arc length plus its offset along the node's axis.
+  const auto arc = [&](const NodeDipole& d) { return rod_.arc_length[static_cast<std::size_t>(d.node)] + d.offset.x(); };
   const NodeDipole* distal = &rod_.dipoles[0];
-  for (int i = 0; i < rod_.magnet_dipoles; ++i) {
+  for (int i = 1; i < rod_.magnet_dipoles; ++i) {
     const NodeDipole& d = rod_.dipoles[static_cast<std::size_t>(i)];
-    if (d.node + d.offset.x() / 1e9 > distal->node + distal->offset.x() / 1e9) distal = &d;
+    if (arc(d) > arc(*distal)) distal = &d;
   }
   const auto n = static_cast<std::size_t>(distal->node);
   return dipole_position(*distal, state_.position[n], state_.orientation[n]);
@@ -106,11 +116,7 @@ Eigen::Vector3d Simulation::distal_magnet_position() const {
 
 void Simulation::solve_step(double dt, int depth) {
   const RodState start = state_;
-  const std::vector<Vector6d> start_wrench = contact_wrench_;
-  // 4. Implicit free motion (magnetic wrenches inside the Newton solve). It carries the last step's contact
-  // wrench, so that an instrument pressed against a wall stays there instead of springing through it; the
-  // correction takes it out again (RodContactSolver::correct).
-  loads_.node_wrench = contact_wrench_;
+  // 4. Implicit free motion (magnetic wrenches inside the Newton solve).
   const StepStats stats = stepper_->step(state_, dt, *scene_.emns, loads_);
   totals_.newton_iterations += stats.iterations;
   totals_.substeps += stats.substeps - 1;
@@ -119,17 +125,14 @@ void Simulation::solve_step(double dt, int depth) {
     // 5-7. Collision detection, Coulomb constraint solve, corrected state.
     // The correction is linear; a penetration it leaves (a curved wall met elsewhere along a segment) is
     // corrected by further passes on the corrected state, with the same compliance.
-    std::vector<Vector6d> wrench(state_.position.size(), Vector6d::Zero());
-    const std::vector<Vector6d> none;
+    const std::vector<Eigen::Vector3d> free_positions = state_.position;
     for (int pass = 0; pass < kContactPasses; ++pass) {
-      const std::vector<RodContact> found =
-          contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_, pass == 0 ? contact_wrench_ : none, wrench);
+      const std::vector<RodContact> found = contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_);
       contacts_.insert(contacts_.end(), found.begin(), found.end());
       double deepest = 0.0;
       for (const RodContact& c : found) deepest = std::min(deepest, c.gap - scene_.contact.distance);
       if (deepest > -kPenetrationTolerance) break;
     }
-    contact_wrench_ = std::move(wrench);
 
     // No tunnelling: a node chain that crossed a wall during the step is redone in two half steps.
     // Only the free nodes beyond the entry are checked: the segment from the last prescribed node passes
@@ -138,9 +141,15 @@ void Simulation::solve_step(double dt, int depth) {
     const std::span<const Eigen::Vector3d> before(start.position.data() + first, start.position.size() - first);
     const std::span<const Eigen::Vector3d> after(state_.position.data() + first, state_.position.size() - first);
     const WallCrossing crossing = before.empty() ? WallCrossing{} : first_wall_crossing(contact_->mesh(), before, after);
-    if (crossing.crossed && depth < kMaxTunnellingHalvings) {
+    // A correction far larger than the contact band is outside its linearisation (a buckled instrument near
+    // a snap-through has an almost singular Newton matrix): the step is redone in halves as well.
+    double corrected = 0.0;
+    for (std::size_t i = 0; i < state_.position.size(); ++i) {
+      corrected = std::max(corrected, (state_.position[i] - free_positions[i]).norm());
+    }
+    const bool too_far = corrected > kMaxCorrection || !std::isfinite(corrected);
+    if ((crossing.crossed || too_far) && depth < kMaxTunnellingHalvings) {
       state_ = start;
-      contact_wrench_ = start_wrench;
       ++totals_.substeps;
       solve_step(0.5 * dt, depth + 1);
       solve_step(0.5 * dt, depth + 1);

@@ -78,7 +78,6 @@ class Simulation {
   double inserted_ = 0.0;
   double advancer_force_ = 0.0;
   std::vector<RodContact> contacts_;
-  std::vector<Vector6d> contact_wrench_;  // generalised contact force of the last step, per node
   SimulationTotals totals_;
   std::optional<anatomy::Target> target_;
   double first_reached_ = -1.0;
