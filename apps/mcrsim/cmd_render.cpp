@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "mcrsim/core/error.hpp"
+#include "mcrsim/scene/environment.hpp"
 #include "mcrsim/scene/scene.hpp"
 #include "mcrsim/tracking/phantom_layer.hpp"
 #include "mcrsim/tracking/top_view_renderer.hpp"

@@ -11,6 +11,7 @@
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/core/so3.hpp"
 #include "mcrsim/rod/forces/magnetic_dipole.hpp"
+#include "mcrsim/scene/environment.hpp"
 
 namespace mcrsim {
 
@@ -23,19 +24,6 @@ constexpr double kPenetrationTolerance = 1e-6;  // m
 std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& rod,
                                                const std::optional<anatomy::Anatomy>& generated) {
   if (scene.environment.empty()) return nullptr;
-  TriangleMesh all;
-  for (const EnvironmentMesh& env : scene.environment) {
-    if (!env.anatomy.empty()) {
-      append_mesh(all, generated && generated->name == env.anatomy ? generated->mesh : anatomy::generate(env.anatomy).mesh);
-      continue;
-    }
-    MeshPlacement placement;
-    placement.scale = env.scale;
-    placement.position = env.pose.position;
-    placement.orientation = env.pose.orientation;
-    placement.flip_normals = env.flip_normals;
-    append_mesh(all, load_mesh(env.mesh, placement).mesh);
-  }
   RodContactSettings settings;
   settings.friction = scene.contact.friction;
   settings.distance = scene.contact.distance;
@@ -49,7 +37,8 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
     settings.port = scene.instrument.base.position;
     settings.port_axis = scene.instrument.base.orientation * Eigen::Vector3d::UnitX();
   }
-  return std::make_unique<RodContactSolver>(CollisionMesh(std::move(all)), settings);
+  return std::make_unique<RodContactSolver>(CollisionMesh(environment_mesh(scene, generated ? &*generated : nullptr)),
+                                            settings);
 }
 }  // namespace
 

@@ -1,12 +1,11 @@
 #include "mcrsim/tracking/phantom_layer.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
 
-#include "mcrsim/anatomy/anatomy.hpp"
-#include "mcrsim/contact/mesh_io.hpp"
 
 namespace mcrsim::tracking {
 namespace {
@@ -123,23 +122,6 @@ cv::Mat solid_mask(const MeshSection& section, const PixelMapping& mapping, cv::
     }
   }
   return mask;
-}
-
-TriangleMesh environment_mesh(const Scene& scene) {
-  TriangleMesh all;
-  for (const EnvironmentMesh& env : scene.environment) {
-    if (!env.anatomy.empty()) {
-      append_mesh(all, anatomy::generate(env.anatomy).mesh);
-      continue;
-    }
-    MeshPlacement placement;
-    placement.scale = env.scale;
-    placement.position = env.pose.position;
-    placement.orientation = env.pose.orientation;
-    placement.flip_normals = env.flip_normals;
-    append_mesh(all, load_mesh(env.mesh, placement).mesh);
-  }
-  return all;
 }
 
 void PhantomLayer::draw(cv::Mat& frame, const PixelMapping& mapping) {

@@ -16,7 +16,6 @@
 #include <vector>
 
 #include "mcrsim/contact/triangle_mesh.hpp"
-#include "mcrsim/scene/scene.hpp"
 #include "mcrsim/tracking/pixel_mapping.hpp"
 
 namespace mcrsim::tracking {
@@ -38,10 +37,6 @@ MeshSection slice_mesh(const TriangleMesh& mesh, double height);
 // Pixel mask (CV_8U, 255 = solid) of a section for a frame of `size` under `mapping`, sampled at pixel
 // centres.
 cv::Mat solid_mask(const MeshSection& section, const PixelMapping& mapping, cv::Size size);
-
-// The scene's environment as the simulation builds its contact surface: every `environment` entry, a
-// file mesh with its scale and pose, or a generated anatomy (a task's anatomy included), in one mesh (m).
-TriangleMesh environment_mesh(const Scene& scene);
 
 // A background layer for RenderOptions: the section's solid parts in `colour`, the mask computed once
 // per mapping and frame size.
