@@ -1,0 +1,15 @@
+# Internal carotid artery exploration (paper Section IV-B, Fig. 6b): a magnetic guidewire with the long
+# distal section of Table I climbs the cervical ICA and the carotid siphon and its tip is steered into a giant
+# intracranial aneurysm on the anterior genu (the paper reached it with the medium tip only). Generated ICA
+# (docs/anatomy.md), ideal uniform field at the eMNS centre, the paper's numerics (10 distal nodes, 1.5 nodes/cm,
+# dt 5 ms, mu 0.3).
+name: ica-aneurysm-long
+task: {anatomy: ica_aneurysm, target: aneurysm}
+emns: {type: uniform, field: [0, 0, 0.02]}
+contact: {alarm_distance: 0.5e-3}  # the vessel is 4 mm wide: candidates within half a millimetre
+instrument:
+  preset: ica_long
+  insertion: 0.01
+# The medium tip's navigation replayed with the long tip (the paper's design study); recorded with
+#   mcrsim run ica_aneurysm_medium.yaml --autopilot --autopilot-speed 0.01 --duration 20
+inputs: ica_aneurysm_medium_inputs.csv
