@@ -202,26 +202,31 @@ void CollisionMesh::proximity(std::span<const RodSegment> segments, const Proxim
   out.clear();
   const double spacing = options.max_sample_spacing > 0.0 ? options.max_sample_spacing
                                                           : std::numeric_limits<double>::infinity();
-  // One tree query per segment gathers the triangles all its probes can reach.
+  // One tree query per run of a few probes gathers the triangles they can reach: a query per segment would,
+  // for a long element lying across a vessel, gather a box of wall far larger than the probes' reach.
+  constexpr int kProbesPerQuery = 4;
   std::vector<int> nearby;
   for (std::size_t i = 0; i < segments.size(); ++i) {
     const RodSegment& s = segments[i];
     const double reach = std::max(s.radius + options.alarm_distance,
                                   options.max_penetration < 0.0 ? s.radius : options.max_penetration);
-    Aabb box;
-    box.grow(s.start);
-    box.grow(s.end);
-    nearby.clear();
-    tree_.for_each_overlapping(box.inflated(reach), [&](int t) { nearby.push_back(t); });
-    if (nearby.empty()) continue;
     const double length = (s.end - s.start).norm();
     // The slack keeps a length that is a whole number of spacings from gaining a piece to rounding.
     const int pieces = std::max(1, static_cast<int>(std::ceil(length / spacing * (1.0 - 1e-12))));
     const bool joined = i + 1 < segments.size() && segments[i + 1].start == s.end;
     const int last = joined ? pieces - 1 : pieces;  // a shared node is probed by the next segment
-    for (int k = 0; k <= last; ++k) {
-      const double u = static_cast<double>(k) / static_cast<double>(pieces);
-      probe(s.start + u * (s.end - s.start), static_cast<int>(i), u, s.radius, options, nearby, out);
+    const auto at = [&](int k) { return static_cast<double>(k) / static_cast<double>(pieces); };
+    for (int first = 0; first <= last; first += kProbesPerQuery) {
+      const int end = std::min(last, first + kProbesPerQuery - 1);
+      Aabb box;
+      box.grow(s.start + at(first) * (s.end - s.start));
+      box.grow(s.start + at(end) * (s.end - s.start));
+      nearby.clear();
+      tree_.for_each_overlapping(box.inflated(reach), [&](int t) { nearby.push_back(t); });
+      if (nearby.empty()) continue;
+      for (int k = first; k <= end; ++k) {
+        probe(s.start + at(k) * (s.end - s.start), static_cast<int>(i), at(k), s.radius, options, nearby, out);
+      }
     }
   }
 }
