@@ -117,24 +117,19 @@ environment:
   EXPECT_GT(steered, 5e-3);  // the field steered the tip sideways
 }
 
-TEST(ContactScenarios, ThirtySecondInsertionIntoTheSharedAorta) {
+// The shipped aortic-arch instruments (Table I presets) in the shared real aorta, as a second anatomy.
+class SharedAorta : public testing::TestWithParam<std::string> {};
+
+TEST_P(SharedAorta, ThirtySecondInsertionStaysInTheLumen) {
   const std::string mesh = test::shared_data_dir() + "/meshes/J2-Naviworks.stl";
   if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "needs " << mesh << " (../shared is absent)";
   // Entry of the reference simulator's example: (-75, -1, -20) mm heading (0.707, 0, 0.707); 2 cm inserted
-  // (straight) at the start, then 1 cm/s;
-  // the AA medium instrument of Table I (0.6 nodes/cm proximal, 6 distal nodes, mu 0.02).
+  // (straight) at the start, then 1 cm/s; the preset's numerics (0.6 nodes/cm proximal, 6 distal nodes, mu 0.02).
   const Scene scene = scene_from(R"(
-time_step: 0.02
-contact: {friction: 0.02}
 instrument:
+  preset: )" + GetParam() + R"(
   base: {position: [-0.075, -0.001, -0.020], orientation: [0, -0.3826834323650898, 0, 0.9238795325112867]}
   insertion: 0.02
-  segments:
-    - {length: 0.6, outer_diameter: 1.33e-3, inner_diameter: 0.8e-3, young_modulus: 170e6, node_density: 60}
-    - {length: 0.034, outer_diameter: 1.33e-3, inner_diameter: 0.8e-3, young_modulus: 21e6, elements: 5}
-  magnets:
-    - {at: 0.0, length: 4e-3, outer_diameter: 1.33e-3, inner_diameter: 0.8e-3, remanence: 1.45}
-    - {at: 0.034, length: 4e-3, outer_diameter: 1.33e-3, inner_diameter: 0.8e-3, remanence: 1.45}
 environment:
   - {mesh: )" + mesh + ", scale: 0.001, flip_normals: true}\n");
   Simulation sim(scene, InputSchedule::load(write_inputs("aorta", "0,0,0,0,0.01\n")));
@@ -147,15 +142,17 @@ environment:
     sim.step();
     worst = std::min(worst, worst_surface_gap(sim, collision, 0.665e-3));
   }
-  std::printf("aorta: inserted %.3f m, tip at [%.1f %.1f %.1f] mm, worst surface gap %.3f radii, %.2f contacts/step, "
+  std::printf("aorta, %s: inserted %.3f m, tip at [%.1f %.1f %.1f] mm, worst surface gap %.3f radii, %.2f contacts/step, "
               "max contact force %.3f N\n",
-              sim.inserted_length(), 1e3 * sim.state().position.back().x(), 1e3 * sim.state().position.back().y(),
-              1e3 * sim.state().position.back().z(), worst,
+              GetParam().c_str(), sim.inserted_length(), 1e3 * sim.state().position.back().x(),
+              1e3 * sim.state().position.back().y(), 1e3 * sim.state().position.back().z(), worst,
               static_cast<double>(sim.totals().contacts) / static_cast<double>(sim.totals().steps),
               sim.totals().max_contact_force);
   EXPECT_GT(worst, -1.0);  // the axis never leaves the lumen
   EXPECT_NEAR(sim.inserted_length(), 0.02 + 0.30, 1e-9);
 }
+
+INSTANTIATE_TEST_SUITE_P(TableOne, SharedAorta, testing::Values("aa_short", "aa_medium", "aa_long"));
 
 }  // namespace
 }  // namespace mcrsim
