@@ -137,6 +137,13 @@ void Simulation::solve_step(double dt, int depth) {
       corrected = std::max(corrected, (state_.position[i] - free_positions[i]).norm());
     }
     const bool too_far = corrected > kMaxCorrection || !std::isfinite(corrected);
+    if (too_far && depth >= kMaxTunnellingHalvings) {
+      std::ostringstream message;
+      message << "the contact correction moved the instrument by " << corrected << " m at t = " << time_
+              << " s even with the time step cut to " << dt << " s (the contact problem is singular: "
+              << contacts_.size() << " contacts)";
+      throw SimulationError(message.str());
+    }
     if ((crossing.crossed || too_far) && depth < kMaxTunnellingHalvings) {
       state_ = start;
       ++totals_.substeps;
