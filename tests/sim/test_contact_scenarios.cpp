@@ -4,10 +4,14 @@
 
 #include <cmath>
 #include <filesystem>
+#include <numbers>
+#include <string>
 
 #include "contact_scenes.hpp"
+#include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/contact/collision_mesh.hpp"
 #include "mcrsim/contact/mesh_io.hpp"
+#include "mcrsim/core/error.hpp"
 #include "mcrsim/scene/scene.hpp"
 #include "mcrsim/sim/simulation.hpp"
 
@@ -153,6 +157,64 @@ environment:
 }
 
 INSTANTIATE_TEST_SUITE_P(TableOne, SharedAorta, testing::Values("aa_short", "aa_medium", "aa_long"));
+
+// The shared free-form phantom (obstacle walls, 200 mm, 4 mm high, z from 0 to 4 mm as stored) closed by the
+// generated plate's floor and lid (z = -2 and +2 mm): shifted down by 2 mm. The validation instrument is
+// inserted from the reference entry (-40, 10) mm heading +x and steered by a field sweeping +-60 deg for 30 s;
+// every inserted node is checked against both meshes at every step.
+TEST(ContactScenarios, ThirtySecondSteeredRunInTheSharedPlanarPhantom) {
+  const std::string mesh = test::shared_data_dir() + "/meshes/flat_model_circles.stl";
+  if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "needs " << mesh << " (../shared is absent)";
+  std::string rows;
+  for (int k = 0; k <= 300; ++k) {
+    const double t = 0.1 * k;
+    const double angle = (60.0 * std::numbers::pi / 180.0) * std::sin(2.0 * std::numbers::pi * 0.1 * t);
+    rows += std::to_string(t) + "," + std::to_string(0.02 * std::cos(angle)) + "," + std::to_string(0.02 * std::sin(angle)) +
+            ",0,0.004\n";
+  }
+  const Scene scene = scene_from(R"(
+instrument:
+  preset: validation
+  base: {position: [-0.040, 0.010, 0.0], orientation: [0, 0, 0, 1]}
+  insertion: 0.02
+environment:
+  - {anatomy: planar_calibration}
+  - {mesh: )" + mesh + ", scale: 0.001, pose: {position: [0, 0, -0.002], orientation: [0, 0, 0, 1]}}\n");
+  Simulation sim(scene, InputSchedule::load(write_inputs("planar_shared", rows)));
+  MeshPlacement placement;
+  placement.scale = 0.001;
+  placement.position = Vector3d(0, 0, -0.002);
+  TriangleMesh walls = load_mesh(mesh, placement).mesh;
+  append_mesh(walls, anatomy::generate("planar_calibration").mesh);
+  const CollisionMesh collision(std::move(walls));
+  const double radius = 0.5e-3;
+  double worst = 1e9, zmin = 1.0, zmax = -1.0, steered = 0.0;
+  for (int k = 0; k < 1500; ++k) {
+    try {
+      sim.step();
+    } catch (const SimulationError& e) {
+      FAIL() << "stopped at t = " << sim.time() << " s: " << e.what();
+    }
+    worst = std::min(worst, worst_surface_gap(sim, collision, radius));
+    steered = std::max(steered, std::abs(sim.state().position.back().y() - 0.010));
+    const double outside = sim.rod().total_length() - sim.inserted_length();
+    for (int i = 0; i < sim.rod().nodes(); ++i) {
+      if (sim.rod().arc_length[static_cast<std::size_t>(i)] <= outside + 1e-9) continue;
+      zmin = std::min(zmin, sim.state().position[static_cast<std::size_t>(i)].z());
+      zmax = std::max(zmax, sim.state().position[static_cast<std::size_t>(i)].z());
+    }
+  }
+  std::printf("shared planar phantom: inserted %.3f m, worst surface gap %.3f radii, heights %.3f .. %.3f mm, tip steered "
+              "%.1f mm, %.2f contacts/step, max contact force %.4f N\n",
+              sim.inserted_length(), worst, 1e3 * zmin, 1e3 * zmax, 1e3 * steered,
+              static_cast<double>(sim.totals().contacts) / static_cast<double>(sim.totals().steps),
+              sim.totals().max_contact_force);
+  EXPECT_GT(worst, -0.05);  // no node into a post, a side wall, the floor or the lid by more than 5% of a radius
+  EXPECT_GT(zmin, -2e-3);
+  EXPECT_LT(zmax, 2e-3);
+  EXPECT_GT(steered, 5e-3);  // the field steered the tip
+  EXPECT_NEAR(sim.inserted_length(), 0.02 + 0.12, 1e-9);
+}
 
 }  // namespace
 }  // namespace mcrsim

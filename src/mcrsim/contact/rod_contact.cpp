@@ -1,5 +1,6 @@
 #include "mcrsim/contact/rod_contact.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 
@@ -11,6 +12,10 @@ namespace mcrsim {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
+
+namespace {
+constexpr double kIndefiniteTolerance = 1e-3;  // negative pivot of the Delassus matrix, relative to the largest
+}  // namespace
 
 RodContactSolver::RodContactSolver(CollisionMesh mesh, RodContactSettings settings)
     : mesh_(std::move(mesh)), settings_(settings) {}
@@ -43,6 +48,16 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
       const bool fixed_b = prescribed[static_cast<std::size_t>(c.segment + 1)];
       if (fixed_a && fixed_b) continue;
       if ((fixed_a || fixed_b) && (c.axis_point - settings_.port).dot(settings_.port_axis) < 0.0) continue;
+      // An axis point behind a wall is inside a solid, and behind every face of it within reach: the post's
+      // side it just crossed, but also the post's top and bottom caps a channel height away. A face counts as
+      // penetrated only if the same material point was in front of it, or at most a radius behind, at the
+      // start of the step.
+      const double radius = rod.elements[static_cast<std::size_t>(c.segment)].outer_radius;
+      if (c.gap < -radius) {
+        const auto a = static_cast<std::size_t>(c.segment);
+        const Vector3d before = start.position[a] + c.parameter * (start.position[a + 1] - start.position[a]);
+        if ((c.wall_point - before).dot(c.normal) > radius) continue;
+      }
       sorted.push_back(&c);
     }
     std::stable_sort(sorted.begin(), sorted.end(), [](const ContactCandidate* a, const ContactCandidate* b) {
@@ -66,6 +81,7 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     }
   }
   std::vector<RodContact> contacts;
+  indefinite_ = false;
   if (kept.empty()) return contacts;
 
   // 2. Contact frames, Jacobians (the rod surface point facing the wall) and the Delassus matrix.
@@ -125,6 +141,14 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
   const Eigen::VectorXd b = free_motion(active);
   std::vector<double> mu;
   for (std::size_t a = 0; a < active.size(); a += 3) mu.push_back(friction[static_cast<std::size_t>(active[a] / 3)]);
+
+  // An unstable free motion (a tip magnet turned against the field while pressed on a wall, a buckling
+  // shaft) has an indefinite Newton matrix: the contact problem has no meaningful solution at this step size.
+  if (!active.empty()) {
+    const Eigen::LDLT<Eigen::MatrixXd> inertia(w);
+    const double scale = inertia.vectorD().cwiseAbs().maxCoeff();
+    indefinite_ = inertia.vectorD().minCoeff() < -kIndefiniteTolerance * scale;
+  }
 
   // 3. Coulomb friction on gaps and step displacements.
   FrictionSolverOptions solver;

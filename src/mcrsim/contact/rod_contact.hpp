@@ -48,6 +48,10 @@ class RodContactSolver {
   std::vector<RodContact> correct(const Rod& rod, const RodState& start, RodState& state,
                                   const BlockTridiagonal& matrix, const StepLoads& loads);
 
+  // Whether the last correct() met an indefinite Delassus matrix (an unstable free motion): its correction
+  // is then unreliable, and the step is better redone in smaller steps, whose inertia stabilises it.
+  bool indefinite() const { return indefinite_; }
+
   const CollisionMesh& mesh() const { return mesh_; }
   const RodContactSettings& settings() const { return settings_; }
 
@@ -56,6 +60,7 @@ class RodContactSolver {
   RodContactSettings settings_;
   std::vector<RodSegment> segments_;
   std::vector<ContactCandidate> candidates_;
+  bool indefinite_ = false;
 };
 
 }  // namespace mcrsim

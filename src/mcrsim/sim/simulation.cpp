@@ -20,6 +20,7 @@ constexpr int kMaxTunnellingHalvings = 4;
 constexpr int kContactPasses = 3;
 constexpr double kMaxCorrection = 2e-2;  // m: a larger contact correction is redone in smaller steps
 constexpr double kPenetrationTolerance = 1e-6;  // m
+constexpr double kUnresolvedPenetration = 0.2;  // of the radius, met by the last contact pass: step halved
 
 std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& rod,
                                                const std::optional<anatomy::Anatomy>& generated) {
@@ -115,12 +116,22 @@ void Simulation::solve_step(double dt, int depth) {
     // The correction is linear; a penetration it leaves (a curved wall met elsewhere along a segment) is
     // corrected by further passes on the corrected state, with the same compliance.
     const std::vector<Eigen::Vector3d> free_positions = state_.position;
+    bool unstable = false, unresolved = false;
     for (int pass = 0; pass < kContactPasses; ++pass) {
       const std::vector<RodContact> found = contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_);
+      unstable = unstable || contact_->indefinite();
       contacts_.insert(contacts_.end(), found.begin(), found.end());
       double deepest = 0.0;
       for (const RodContact& c : found) deepest = std::min(deepest, c.gap - scene_.contact.distance);
       if (deepest > -kPenetrationTolerance) break;
+      // The last pass still met a penetration of a sizeable part of a radius (a tip driven into a post
+      // face-on, its segment turning): the linear correction is not trusted, the step is redone in halves.
+      if (pass + 1 == kContactPasses) {
+        for (const RodContact& c : found) {
+          const double radius = rod_.elements[static_cast<std::size_t>(c.segment)].outer_radius;
+          unresolved = unresolved || c.gap - scene_.contact.distance < -kUnresolvedPenetration * radius;
+        }
+      }
     }
 
     // No tunnelling: a node chain that crossed a wall during the step is redone in two half steps.
@@ -131,7 +142,8 @@ void Simulation::solve_step(double dt, int depth) {
     const std::span<const Eigen::Vector3d> after(state_.position.data() + first, state_.position.size() - first);
     const WallCrossing crossing = before.empty() ? WallCrossing{} : first_wall_crossing(contact_->mesh(), before, after);
     // A correction far larger than the contact band is outside its linearisation (a buckled instrument near
-    // a snap-through has an almost singular Newton matrix): the step is redone in halves as well.
+    // a snap-through has an almost singular Newton matrix): the step is redone in halves as well, and so is
+    // one whose contact problem was indefinite (an unstable free motion; smaller steps add inertia).
     double corrected = 0.0;
     for (std::size_t i = 0; i < state_.position.size(); ++i) {
       corrected = std::max(corrected, (state_.position[i] - free_positions[i]).norm());
@@ -144,7 +156,7 @@ void Simulation::solve_step(double dt, int depth) {
               << contacts_.size() << " contacts)";
       throw SimulationError(message.str());
     }
-    if ((crossing.crossed || too_far) && depth < kMaxTunnellingHalvings) {
+    if ((crossing.crossed || too_far || unstable || unresolved) && depth < kMaxTunnellingHalvings) {
       state_ = start;
       ++totals_.substeps;
       solve_step(0.5 * dt, depth + 1);
