@@ -101,6 +101,8 @@ BackwardEulerStepper::BackwardEulerStepper(const Rod& rod, const StepperSettings
   trial_ = straight_state(rod, Pose{});
   // One start state per halving depth, allocated once: a step copies into them without allocating.
   starts_.assign(static_cast<std::size_t>(std::max(settings.max_halvings, 0) + 1), trial_);
+  last_iterate_ = trial_;
+  scratch_residual_.assign(un, Vector6d::Zero());
 }
 
 void BackwardEulerStepper::static_forces(const RodState& state, const MagneticField& field,
@@ -130,12 +132,12 @@ void BackwardEulerStepper::static_forces(const RodState& state, const MagneticFi
 void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial, double dt,
                                     const MagneticField& field, const StepLoads& loads, bool store_damping,
                                     std::vector<Vector6d>& residual, BlockTridiagonal& matrix) {
-  assemble_into(start, trial, dt, field, loads, store_damping, residual, &matrix);
+  assemble_into(start, trial, dt, &field, loads, store_damping, residual, &matrix);
 }
 
 void BackwardEulerStepper::assemble_into(const RodState& start, const RodState& trial, double dt,
-                                         const MagneticField& field, const StepLoads& loads, bool store_damping,
-                                         std::vector<Vector6d>& residual, BlockTridiagonal* matrix_or_null) {
+                                         const MagneticField* field, const StepLoads& loads, bool store_damping,
+                                         std::vector<Vector6d>& residual, BlockTridiagonal* matrix_or_null) const {
   const int n = rod_.nodes();
   const auto un = static_cast<std::size_t>(n);
   residual.assign(un, Vector6d::Zero());
@@ -213,10 +215,15 @@ void BackwardEulerStepper::assemble_into(const RodState& start, const RodState& 
 
   // 4. Gravity and magnetic wrenches.
   for (std::size_t i = ufirst; i < un; ++i) residual[i].head<3>() -= rod_.node_mass[i] * settings_.gravity;
-  for (const NodeDipole& d : rod_.dipoles) {
+  for (std::size_t k = 0; k < rod_.dipoles.size(); ++k) {
+    const NodeDipole& d = rod_.dipoles[k];
     if (d.node < first) continue;
     const auto i = static_cast<std::size_t>(d.node);
-    const DipoleWrench w = dipole_wrench(d, trial.position[i], trial.orientation[i], field, with_matrix);
+    if (!field) {  // the matrix of the last iterate, from the Jacobians kept with it
+      if (with_matrix) matrix.diag(d.node) -= last_dipole_jacobians_[k];
+      continue;
+    }
+    const DipoleWrench w = dipole_wrench(d, trial.position[i], trial.orientation[i], *field, with_matrix);
     residual[i] -= w.wrench;
     if (with_matrix) matrix.diag(d.node) -= w.jacobian;
   }
@@ -244,12 +251,15 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
     prescribed_[static_cast<std::size_t>(p.node)] = 1;
   }
 
-  // Newton increment from the assembled residual_ and matrix_: factorise, solve.
   auto right_hand_side = [&](const std::vector<Vector6d>& residual, std::vector<Vector6d>& rhs) {
     for (std::size_t i = 0; i < n; ++i) rhs[i] = -residual[i];
     for (const PrescribedNode& p : loads.prescribed) rhs[static_cast<std::size_t>(p.node)].setZero();
   };
+  // Newton increment from residual_ and the freshly assembled matrix_: factorise, solve.
+  int factorisations = 0;
   auto newton_increment = [&]() {
+    ++factorisations;
+    ++stats.iterations;
     if (!matrix_.factor()) return std::numeric_limits<double>::infinity();
     right_hand_side(residual_, increment_);
     matrix_.solve(increment_);
@@ -258,63 +268,118 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
   };
 
   pending_ = false;
-  assemble_into(start, state, dt, field, loads, true, residual_, &matrix_);
+  pending_assembly_ = false;
+  assemble_into(start, state, dt, &field, loads, true, residual_, &matrix_);
   double norm = newton_increment();
+  // chord: increment_ is a simplified correction, solved with the factorisation of an earlier iterate.
+  bool chord = false;
+  int chord_steps = 0;
   RodState& trial = trial_;
-  for (int iteration = 0; iteration < settings_.max_iterations; ++iteration) {
-    ++stats.iterations;
+  for (;;) {
     stats.increment = norm;
-    if (!std::isfinite(norm)) return false;
-    if (norm < settings_.newton_tolerance) {
-      retract(state, increment_, 1.0, prescribed_, follow_chords);
-      return true;
+    if (!chord) {
+      if (!std::isfinite(norm)) return false;
+      if (norm < settings_.newton_tolerance) {
+        retract(state, increment_, 1.0, prescribed_, follow_chords);
+        return true;
+      }
     }
     // Damped Newton with Deuflhard's natural monotonicity test: a step is taken when the simplified Newton
     // correction at the trial point (old factorisation, new residual) is smaller than this increment. Unlike a
     // residual norm it does not depend on how forces and torques, or stiff stretching and soft bending, are
-    // weighted against each other. The full step, usually taken, is assembled with its Newton matrix; a damped
-    // trial only with its residual.
+    // weighted against each other. Trials are assembled with their residual only: the matrix of an accepted
+    // point is assembled only when a fresh factorisation is needed.
     double scale = 1.0;
     double simplified = 0.0;
+    bool accepted = false;
     for (;;) {
       trial.position = state.position;
       trial.orientation = state.orientation;
       retract(trial, increment_, scale, prescribed_, follow_chords);
-      assemble_into(start, trial, dt, field, loads, false, trial_residual_, scale == 1.0 ? &trial_matrix_ : nullptr);
+      // The first step from the start state rarely contracts fast enough for its factorisation to be kept: its
+      // trial is assembled with its matrix, as the next iterate's.
+      const bool with_matrix = factorisations == 1 && !chord && scale == 1.0;
+      assemble_into(start, trial, dt, &field, loads, false, trial_residual_, with_matrix ? &trial_matrix_ : nullptr);
       right_hand_side(trial_residual_, trial_increment_);
       matrix_.solve(trial_increment_);
       simplified = increment_norm(trial_increment_, length_scale_);
-      if (std::isfinite(simplified) && simplified <= (1.0 - 0.25 * scale) * norm) break;
+      if (std::isfinite(simplified) && simplified <= (1.0 - 0.25 * scale) * norm) {
+        accepted = true;
+        break;
+      }
+      if (chord) break;  // a simplified correction is not damped: a fresh Newton step from this state instead
       // The simplified correction grows about as the cube of the step where the stretching of a large rotation
       // increment dominates: the step is cut to where that model meets the test, by 2 to 4 at a time.
       const double ratio = simplified / norm;
       scale *= std::isfinite(ratio) ? std::clamp(std::cbrt(0.75 / ratio), 0.25, 0.5) : 0.25;
       if (scale < 1.0 / 1024.0) return false;
     }
-    state.position.swap(trial.position);
-    state.orientation.swap(trial.orientation);
-    std::swap(residual_, trial_residual_);
-    // Converged when a full step's simplified correction is below the tolerance and contracts (by 2 at least, so
-    // that what remains after it is smaller than the correction): the state takes that correction, and the new
-    // iterate's matrix is factorised only if the contact solve asks for it (newton_matrix()).
-    if (scale == 1.0 && simplified < settings_.newton_tolerance && simplified <= 0.5 * norm) {
-      stats.increment = simplified;
-      retract(state, trial_increment_, 1.0, prescribed_, follow_chords);
-      pending_ = true;
-      return true;
+    if (accepted) {
+      state.position.swap(trial.position);
+      state.orientation.swap(trial.orientation);
+      std::swap(residual_, trial_residual_);
+      // Converged when a full step's simplified correction is below the tolerance and contracts (by 2 at least,
+      // so that what remains after it is smaller than the correction): the state takes that correction, and the
+      // matrix of the last iterate is assembled and factorised only if the contact solve asks for it.
+      if (scale == 1.0 && simplified < settings_.newton_tolerance && simplified <= 0.5 * norm) {
+        stats.increment = simplified;
+        if (factorisations == 1) {
+          pending_ = true;  // its matrix is in trial_matrix_
+        } else {
+          keep_last_iterate(start, state, dt, field, loads);
+        }
+        retract(state, trial_increment_, 1.0, prescribed_, follow_chords);
+        return true;
+      }
+      // While the simplified corrections contract fast, the factorisation is kept (chord Newton): each further
+      // iteration costs one residual and one solve instead of a matrix and its factorisation.
+      if (scale == 1.0 && factorisations > 1 && simplified <= kChordContraction * norm &&
+          chord_steps < settings_.max_iterations) {
+        std::swap(increment_, trial_increment_);
+        norm = simplified;
+        chord = true;
+        ++chord_steps;
+        continue;
+      }
     }
-    // The accepted point's assembly is the next iterate's (a damped step assembles its matrix now).
-    if (scale < 1.0) assemble_into(start, state, dt, field, loads, false, residual_, &trial_matrix_);
-    std::swap(matrix_, trial_matrix_);
+    // A fresh Newton matrix at the current state.
+    if (factorisations >= settings_.max_iterations) return false;
+    if (factorisations == 1 && accepted && scale == 1.0) {
+      std::swap(matrix_, trial_matrix_);
+    } else {
+      assemble_into(start, state, dt, &field, loads, false, residual_, &matrix_);
+    }
+    chord = false;
     norm = newton_increment();
   }
-  return false;
+}
+
+void BackwardEulerStepper::keep_last_iterate(const RodState& start, const RodState& state, double dt,
+                                             const MagneticField& field, const StepLoads& loads) {
+  pending_ = true;
+  pending_assembly_ = true;
+  last_start_ = &start;
+  last_dt_ = dt;
+  last_loads_.prescribed = loads.prescribed;
+  last_iterate_.position = state.position;
+  last_iterate_.orientation = state.orientation;
+  last_dipole_jacobians_.resize(rod_.dipoles.size());
+  for (std::size_t k = 0; k < rod_.dipoles.size(); ++k) {
+    const NodeDipole& d = rod_.dipoles[k];
+    const auto i = static_cast<std::size_t>(d.node);
+    last_dipole_jacobians_[k] = dipole_wrench(d, state.position[i], state.orientation[i], field, true).jacobian;
+  }
 }
 
 const BlockTridiagonal& BackwardEulerStepper::newton_matrix() const {
   if (pending_) {
     pending_ = false;
-    // Should the last iterate's matrix be singular, the previous iterate's factorisation is kept.
+    // The matrix of the last iterate; should it be singular, the previous factorisation is kept.
+    if (pending_assembly_) {
+      pending_assembly_ = false;
+      assemble_into(*last_start_, last_iterate_, last_dt_, nullptr, last_loads_, false, scratch_residual_,
+                    &trial_matrix_);
+    }
     if (trial_matrix_.factor()) std::swap(matrix_, trial_matrix_);
   }
   return matrix_;
@@ -362,7 +427,7 @@ StepStats BackwardEulerStepper::step(RodState& state, double dt, const MagneticF
 
 const std::vector<Vector6d>& BackwardEulerStepper::residual_at(const RodState& start, const RodState& state, double dt,
                                                                const MagneticField& field, const StepLoads& loads) {
-  assemble_into(start, state, dt, field, loads, false, reaction_, nullptr);
+  assemble_into(start, state, dt, &field, loads, false, reaction_, nullptr);
   return reaction_;
 }
 

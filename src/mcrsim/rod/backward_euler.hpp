@@ -87,22 +87,34 @@ class BackwardEulerStepper {
   // follow_chords: positions follow the rotation of the element chords to second order (see retract()).
   bool newton(const RodState& start, RodState& state, double dt, const MagneticField& field, const StepLoads& loads,
               bool follow_chords, StepStats& stats);
-  // Residual, and the Newton matrix when `matrix` is not null.
-  void assemble_into(const RodState& start, const RodState& trial, double dt, const MagneticField& field,
+  // Residual, and the Newton matrix when `matrix` is not null. Without a field the magnets' Jacobians are those
+  // kept with the last iterate (the residual is then incomplete: only the matrix is used).
+  void assemble_into(const RodState& start, const RodState& trial, double dt, const MagneticField* field,
                      const StepLoads& loads, bool store_damping, std::vector<Vector6d>& residual,
-                     BlockTridiagonal* matrix);
+                     BlockTridiagonal* matrix) const;
+  // Keeps what newton_matrix() needs to assemble the matrix of the converged step's last iterate.
+  void keep_last_iterate(const RodState& start, const RodState& state, double dt, const MagneticField& field,
+                         const StepLoads& loads);
   void substep(RodState& state, double dt, const MagneticField& field, const StepLoads& loads, int depth,
                StepStats& stats);
 
   const Rod& rod_;
   StepperSettings settings_;
   double length_scale_;
-  // matrix_ is factorised; trial_matrix_ holds the assembled matrix of the last iterate when `pending_` (the
-  // step ended on a simplified correction), factorised on demand by newton_matrix().
+  // Simplified corrections are taken without a new factorisation while they contract at least this fast.
+  static constexpr double kChordContraction = 0.25;
+  // matrix_ is factorised. When `pending_` (the step ended on a simplified correction), newton_matrix()
+  // assembles the matrix of the last iterate into trial_matrix_ and factorises it.
   mutable BlockTridiagonal matrix_, trial_matrix_;
-  mutable bool pending_ = false;
-  BlockTridiagonal damping_;
-  std::vector<Vector6d> residual_, trial_residual_, increment_, trial_increment_, velocity_, reaction_;
+  mutable bool pending_ = false, pending_assembly_ = false;
+  const RodState* last_start_ = nullptr;
+  double last_dt_ = 0.0;
+  StepLoads last_loads_;
+  RodState last_iterate_;
+  std::vector<Matrix6d> last_dipole_jacobians_;
+  mutable BlockTridiagonal damping_;
+  std::vector<Vector6d> residual_, trial_residual_, increment_, trial_increment_, reaction_;
+  mutable std::vector<Vector6d> velocity_, scratch_residual_;  // assembly scratch
   RodState trial_;
   std::vector<char> prescribed_;  // per node, for the step being solved
   std::vector<RodState> starts_;  // the start of the substep at each halving depth
