@@ -24,7 +24,7 @@ namespace {
 // where they are). To first order this is the plain update x += dx, so the Newton direction and the solution
 // are unchanged; but a node chain that swings through a large angle keeps its element lengths instead of
 // stretching along the tangent lines, the nonlinearity that otherwise forces damped steps.
-void retract(RodState& s, const std::vector<Vector6d>& increment, double scale, const std::vector<char>& prescribed,
+__attribute__((flatten)) void retract(RodState& s, const std::vector<Vector6d>& increment, double scale, const std::vector<char>& prescribed,
              bool follow_chords) {
   const std::size_t n = s.position.size();
   if (!follow_chords) {
@@ -135,7 +135,7 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
   assemble_into(start, trial, dt, &field, loads, store_damping, residual, &matrix);
 }
 
-void BackwardEulerStepper::assemble_into(const RodState& start, const RodState& trial, double dt,
+__attribute__((flatten)) void BackwardEulerStepper::assemble_into(const RodState& start, const RodState& trial, double dt,
                                          const MagneticField* field, const StepLoads& loads, bool store_damping,
                                          std::vector<Vector6d>& residual, BlockTridiagonal* matrix_or_null) const {
   const int n = rod_.nodes();

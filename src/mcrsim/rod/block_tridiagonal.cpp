@@ -62,7 +62,7 @@ void BlockTridiagonal::set_zero() {
   }
 }
 
-void BlockTridiagonal::multiply(const std::vector<Vector6d>& x, std::vector<Vector6d>& y) const {
+__attribute__((flatten)) void BlockTridiagonal::multiply(const std::vector<Vector6d>& x, std::vector<Vector6d>& y) const {
   const std::size_t n = diag_.size();
   y.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -81,7 +81,7 @@ void BlockTridiagonal::fix_node(int node) {
   if (i + 1 < diag_.size()) lower_[i + 1].setZero();
 }
 
-bool BlockTridiagonal::factor() {
+__attribute__((flatten)) bool BlockTridiagonal::factor() {
   const std::size_t n = diag_.size();
   const auto first = static_cast<std::size_t>(first_);
   Matrix6d pivot;
@@ -96,7 +96,7 @@ bool BlockTridiagonal::factor() {
   return true;
 }
 
-void BlockTridiagonal::solve(std::vector<Vector6d>& b) const {
+__attribute__((flatten)) void BlockTridiagonal::solve(std::vector<Vector6d>& b) const {
   const std::size_t n = diag_.size();
   const auto first = static_cast<std::size_t>(first_);
   for (std::size_t i = 0; i < first; ++i) b[i].setZero();
