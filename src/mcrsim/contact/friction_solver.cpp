@@ -70,14 +70,26 @@ Eigen::Vector3d solve_single_contact(const Eigen::Matrix3d& w, const Eigen::Vect
   //    tangential block is isotropic and uncoupled), then Newton on f(theta).
   const double scale = r.norm() + 1e-300;
   const double tolerance = 1e-14 * scale;
-  double theta = stick_t > 0.0 ? std::atan2(-stick[2], -stick[1]) : std::atan2(r[2], r[1]);
-  SlipState s = slip_state(w, r, mu, theta);
-  for (int it = 0; it < 30 && std::abs(s.f) > tolerance; ++it) {
-    if (!(std::abs(s.df) > 0.0)) break;
-    theta -= s.f / s.df;
-    s = slip_state(w, r, mu, theta);
+  //    Newton meets either root of f: the slip direction or its opposite (v_t against the friction force).
+  //    It is restarted from the opposite direction when it met the wrong one, and from the free tangential
+  //    velocity's direction when it did not converge; the bracketing search below is the last resort.
+  const double starts[2] = {stick_t > 0.0 ? std::atan2(-stick[2], -stick[1]) : std::atan2(r[2], r[1]),
+                            std::atan2(r[2], r[1])};
+  double theta = starts[0];
+  for (const double first : starts) {
+    for (const double turn : {0.0, std::numbers::pi}) {
+      theta = first + turn;
+      SlipState s = slip_state(w, r, mu, theta);
+      for (int it = 0; it < 30 && std::abs(s.f) > tolerance; ++it) {
+        if (!(std::abs(s.df) > 0.0)) break;
+        theta -= s.f / s.df;
+        s = slip_state(w, r, mu, theta);
+      }
+      if (s.valid && std::abs(s.f) <= 1e3 * tolerance) return slip_impulse(mu, theta, s.lambda_n);
+      if (std::abs(s.f) > 1e3 * tolerance) break;  // not converged: the opposite start will not help
+    }
   }
-  if (s.valid && std::abs(s.f) <= 1e3 * tolerance) return slip_impulse(mu, theta, s.lambda_n);
+  theta = starts[0];
 
   // Newton left the valid branch: bracket the valid roots on a grid and bisect; take the one whose
   // direction is nearest the stick guess.
