@@ -32,14 +32,9 @@ struct RunOptions {
 };
 
 // The autopilot of a task scene: follows the anatomy's centerline to the task's (or the named) target.
-std::optional<Autopilot> make_autopilot(const Scene& scene, const RunOptions& o) {
-  if (!o.autopilot) return std::nullopt;
-  if (scene.anatomy.empty()) {
-    throw InputError(scene.file.string(), "task.anatomy", "a task with a generated anatomy for --autopilot to follow");
-  }
+Autopilot make_autopilot(const Scene& scene, const RunOptions& o, const anatomy::Anatomy& a) {
   const std::string target = o.target.empty() ? scene.target : o.target;
   if (target.empty()) throw InputError(scene.file.string(), "task.target", "a target for --autopilot (or --target NAME)");
-  const anatomy::Anatomy a = anatomy::generate(scene.anatomy);
   AutopilotSettings settings = o.steering;
   settings.planar = scene.anatomy.rfind("planar", 0) == 0;
   try {
@@ -86,14 +81,24 @@ int run(const RunOptions& o) {
                                    : plan_run(scene, o.inputs.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.inputs), asked);
   if (o.shape_every > 0) scene.shape_every = o.shape_every;
 
-  std::optional<Autopilot> autopilot = make_autopilot(scene, o);
+  // The autopilot's anatomy is generated once, for the autopilot and the simulation.
+  std::optional<anatomy::Anatomy> generated;
+  std::optional<Autopilot> autopilot;
+  if (o.autopilot) {
+    if (scene.anatomy.empty()) {
+      throw InputError(scene.file.string(), "task.anatomy", "a task with a generated anatomy for --autopilot to follow");
+    }
+    generated = anatomy::generate(scene.anatomy);
+    autopilot = make_autopilot(scene, o, *generated);
+  }
   Controller controller;
   if (autopilot) controller = [&](const Simulation& sim) { return autopilot->command(sim); };
 
   ProgressBar progress(!o.quiet && isatty(STDERR_FILENO));
   const RunResult result = run_scene(
       scene, plan.inputs, plan.duration, o.out,
-      [&](double t, double duration, long steps, double wall) { progress.update(t, duration, steps, wall); }, controller);
+      [&](double t, double duration, long steps, double wall) { progress.update(t, duration, steps, wall); }, controller,
+      generated ? &*generated : nullptr);
   progress.done();
   if (!result.finished()) throw SimulationError(result.error);
   if (!o.quiet) {

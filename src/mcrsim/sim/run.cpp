@@ -22,8 +22,9 @@ RunPlan plan_run(const Scene& scene, const std::optional<std::filesystem::path>&
 }
 
 RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double duration, const std::filesystem::path& out,
-                    const ProgressCallback& progress, const Controller& controller) {
-  Simulation sim(scene, inputs);
+                    const ProgressCallback& progress, const Controller& controller,
+                    const anatomy::Anatomy* generated) {
+  Simulation sim(scene, inputs, generated);
   RunRecorder recorder(out, scene.shape_every);
   const long steps = std::lround(duration / scene.time_step);
   const auto start = std::chrono::steady_clock::now();

@@ -38,6 +38,9 @@ struct RunResult {
 // Called after every step with the simulated time, the planned duration, the steps so far and the wall time.
 using ProgressCallback = std::function<void(double t, double duration, long steps, double wall_time)>;
 
+namespace anatomy {
+struct Anatomy;
+}  // namespace anatomy
 class Simulation;
 // An operator in the loop: the command for the next step from the current simulation (see Autopilot).
 using Controller = std::function<InputSample(const Simulation&)>;
@@ -46,7 +49,9 @@ using Controller = std::function<InputSample(const Simulation&)>;
 // summary.json into `out`. A SimulationError stops the run and is returned in RunResult::error; an
 // unwritable folder throws InputError. The scene's eMNS is commanded by the run: give each concurrent run
 // its own Scene. With a `controller` its commands replace `inputs` (inputs_applied.csv records them).
+// `generated`: the scene's anatomy when the caller already generated it.
 RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double duration, const std::filesystem::path& out,
-                    const ProgressCallback& progress = {}, const Controller& controller = {});
+                    const ProgressCallback& progress = {}, const Controller& controller = {},
+                    const anatomy::Anatomy* generated = nullptr);
 
 }  // namespace mcrsim

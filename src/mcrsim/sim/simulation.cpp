@@ -43,14 +43,14 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
 }
 }  // namespace
 
-Simulation::Simulation(const Scene& scene, InputSchedule inputs)
+Simulation::Simulation(const Scene& scene, InputSchedule inputs, const anatomy::Anatomy* given)
     : scene_(scene),
       inputs_(std::move(inputs)),
       rod_(discretize(scene.instrument.segments, scene.instrument.magnets)) {
   // A task's anatomy gives the default entry pose and the target region.
   std::optional<anatomy::Anatomy> generated;
   if (!scene_.anatomy.empty()) {
-    generated = anatomy::generate(scene_.anatomy);
+    generated = given != nullptr ? *given : anatomy::generate(scene_.anatomy);
     if (!scene_.base_given) scene_.instrument.base = generated->entry;
     if (!scene_.target.empty()) {
       try {
@@ -120,7 +120,7 @@ void Simulation::solve_step(double dt, int depth) {
     for (int pass = 0; pass < kContactPasses; ++pass) {
       const std::vector<RodContact> found = contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_);
       unstable = unstable || contact_->indefinite();
-      contacts_.insert(contacts_.end(), found.begin(), found.end());
+      merge_contacts(found);
       double deepest = 0.0;
       for (const RodContact& c : found) deepest = std::min(deepest, c.gap - scene_.contact.distance);
       if (deepest > -kPenetrationTolerance) break;
@@ -179,6 +179,26 @@ void Simulation::solve_step(double dt, int depth) {
       advancer_force_ += residual[static_cast<std::size_t>(p.node)].head<3>().dot(axis);
     }
     totals_.max_advancer_force = std::max(totals_.max_advancer_force, std::abs(advancer_force_));
+  }
+}
+
+void Simulation::merge_contacts(const std::vector<RodContact>& found) {
+  // A further pass's incremental force on a contact already listed (same segment, points at most a diameter
+  // apart, the same wall direction) is added to it: one record per contact and step.
+  for (const RodContact& f : found) {
+    const auto a = static_cast<std::size_t>(f.segment);
+    const double length = (state_.position[a + 1] - state_.position[a]).norm();
+    const double reach = 2.0 * rod_.elements[a].outer_radius;
+    const auto same = std::find_if(contacts_.begin(), contacts_.end(), [&](const RodContact& c) {
+      return c.segment == f.segment && std::abs(c.parameter - f.parameter) * length <= reach &&
+             c.normal.dot(f.normal) > std::cos(0.5);
+    });
+    if (same == contacts_.end()) {
+      contacts_.push_back(f);
+    } else {
+      same->force += f.force;
+      same->normal_force = same->force.dot(same->normal);
+    }
   }
 }
 

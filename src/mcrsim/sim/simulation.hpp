@@ -29,7 +29,8 @@ struct SimulationTotals {
 
 class Simulation {
  public:
-  Simulation(const Scene& scene, InputSchedule inputs);
+  // `generated`: the scene's anatomy when the caller already generated it (else it is generated here).
+  Simulation(const Scene& scene, InputSchedule inputs, const anatomy::Anatomy* generated = nullptr);
 
   // Advances one time step under the inputs schedule; throws SimulationError when the step cannot be solved
   // or the state diverges.
@@ -64,6 +65,7 @@ class Simulation {
  private:
   void prescribe_outside_nodes();
   void solve_step(double dt, int depth);
+  void merge_contacts(const std::vector<RodContact>& found);
 
   Scene scene_;
   InputSchedule inputs_;
