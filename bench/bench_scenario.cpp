@@ -29,10 +29,12 @@ std::unique_ptr<mcrsim::Simulation> warmed(const std::string& file, double warm_
 void step_scenario(benchmark::State& state, const std::string& file, double warm_up) {
   const auto sim = warmed(file, warm_up);
   const long contacts0 = sim->totals().contacts, newton0 = sim->totals().newton_iterations, steps0 = sim->totals().steps;
+  const long sub0 = sim->totals().substeps;
   for (auto _ : state) sim->step();
   const double steps = static_cast<double>(sim->totals().steps - steps0);
   state.counters["contacts_per_step"] = static_cast<double>(sim->totals().contacts - contacts0) / steps;
   state.counters["newton_per_step"] = static_cast<double>(sim->totals().newton_iterations - newton0) / steps;
+  state.counters["substeps_per_step"] = static_cast<double>(sim->totals().substeps - sub0) / steps;
   state.counters["steps_per_s"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
 }
 

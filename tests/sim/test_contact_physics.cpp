@@ -124,6 +124,43 @@ TEST(ContactPhysics, AxialPullAboveCoulombLimitAcceleratesAtTheNetForce) {
   EXPECT_NEAR(a, expected, 0.02 * expected);
 }
 
+// A solid post (a box, normals out) standing between a channel's floor and lid, 4 mm high. A rod's tip moved in
+// one step from 0.6 mm in front of the post's side face to 0.6 mm behind it: its axis is then also behind the
+// post's top and bottom caps, 2 mm away with opposite normals. Only the face it crossed is a contact: the
+// correction pushes the tip back out of the side, and no force acts through the caps.
+TEST(ContactPhysics, AnAxisInsideAPostIsPushedOutOfTheFaceItCrossed) {
+  const double h = 2e-3;
+  TriangleMesh post;
+  for (int k = 0; k < 8; ++k) post.vertices.emplace_back((k & 1) ? 4e-3 : 0.0, (k & 2) ? 5e-3 : -5e-3, (k & 4) ? h : -h);
+  const int faces[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  for (const auto& f : faces) {  // quads counter-clockwise seen from outside
+    post.triangles.emplace_back(f[0], f[1], f[2]);
+    post.triangles.emplace_back(f[0], f[2], f[3]);
+  }
+  const Rod rod = discretize({tube(0.006, 3, 40e6)}, {});
+  BackwardEulerStepper stepper(rod, StepperSettings{});
+  RodContactSettings settings;
+  settings.max_penetration = 2.0e-3;
+  RodContactSolver contact{CollisionMesh(post), settings};
+  Pose base;
+  base.position = Vector3d(-6.6e-3, 0, 0);
+  const RodState start = straight_state(rod, base);
+  RodState state = start;
+  StepLoads loads;
+  stepper.step(state, 0.01, UniformField{}, loads);  // a factorised Newton matrix of the straight rod
+  for (auto& p : state.position) p.x() += 1.2e-3;     // the free motion: the tip 0.6 mm inside the post
+  const auto contacts = contact.correct(rod, start, state, stepper.newton_matrix(), loads);
+  ASSERT_FALSE(contacts.empty());
+  for (const RodContact& c : contacts) {
+    std::printf("contact on segment %d at %.2f: normal [%.2f %.2f %.2f], gap %.3f mm, force %.3e N\n", c.segment,
+                c.parameter, c.normal.x(), c.normal.y(), c.normal.z(), 1e3 * c.gap, c.normal_force);
+    EXPECT_NEAR(c.normal.x(), -1.0, 1e-9);  // the side face, never a cap
+  }
+  const double radius = rod.elements.back().outer_radius;
+  EXPECT_LT(state.position.back().x(), -radius + 1e-6);  // pushed back out of the side
+  EXPECT_NEAR(state.position.back().z(), 0.0, 1e-9);     // and not through a cap
+}
+
 // Insertion through a curved tube (torus section) at the highest advancer speed: every free node stays in the
 // lumen (distance to the wall >= -5 % of the rod radius) at every step.
 TEST(ContactPhysics, InsertionThroughACurvedTubeStaysInTheLumen) {
