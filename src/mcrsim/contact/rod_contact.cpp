@@ -15,6 +15,7 @@ using Eigen::Vector3d;
 
 namespace {
 constexpr double kIndefiniteTolerance = 1e-3;  // negative pivot of the Delassus matrix, relative to the largest
+constexpr double kCrossingTolerance = 0.75;    // of the radius: how far behind a face's plane a step may start
 }  // namespace
 
 RodContactSolver::RodContactSolver(CollisionMesh mesh, RodContactSettings settings)
@@ -49,14 +50,15 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
       if (fixed_a && fixed_b) continue;
       if ((fixed_a || fixed_b) && (c.axis_point - settings_.port).dot(settings_.port_axis) < 0.0) continue;
       // An axis point behind a wall is inside a solid, and behind every face of it within reach: the post's
-      // side it just crossed, but also the post's top and bottom caps a channel height away. A face counts as
-      // penetrated only if the same material point was in front of it, or at most a radius behind, at the
-      // start of the step.
+      // side it just crossed, but also the post's top and bottom caps a channel height away (one of them
+      // coincident with the lid, facing the other way). A face counts as penetrated only if the same material
+      // point was in front of its plane at the start of the step, or less than a radius behind it: an axis in
+      // contact with the lid is a radius behind the plane of the post's top there.
       const double radius = rod.elements[static_cast<std::size_t>(c.segment)].outer_radius;
       if (c.gap < -radius) {
         const auto a = static_cast<std::size_t>(c.segment);
         const Vector3d before = start.position[a] + c.parameter * (start.position[a + 1] - start.position[a]);
-        if ((c.wall_point - before).dot(c.normal) > radius) continue;
+        if ((c.wall_point - before).dot(c.normal) > kCrossingTolerance * radius) continue;
       }
       sorted.push_back(&c);
     }
