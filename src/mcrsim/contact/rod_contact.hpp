@@ -18,7 +18,7 @@ namespace mcrsim {
 struct RodContactSettings {
   double friction = 0.01;
   double distance = 0.0;          // target gap between rod surface and wall, m
-  double alarm_distance = 2e-3;   // candidates are gathered within this gap, m
+  double alarm_distance = 1e-3;   // candidates are gathered within this gap, m
   double sample_spacing = 1e-3;   // probe spacing along the rod's axis, m
   int max_per_segment = 3;        // distinct wall directions kept per segment
   double max_penetration = 2e-3;  // axis this far behind a wall still counts as penetrating it, m

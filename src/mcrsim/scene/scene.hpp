@@ -17,7 +17,7 @@ namespace mcrsim {
 struct ContactSpec {
   double friction = 0.01;
   double distance = 0.0;        // m: contact acts when the gap falls below this (0: at the outer radius)
-  double alarm_distance = 2e-3; // m: candidates are collected within this gap
+  double alarm_distance = 1e-3; // m: candidates are collected within this gap
 };
 
 struct EnvironmentMesh {
