@@ -32,8 +32,9 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
   double radius = 1.0;
   for (const ElementProperties& e : rod.elements) radius = std::min(radius, e.outer_radius);
   settings.sample_spacing = std::max(radius, 2e-4);  // a probe every rod radius, so curved walls are seen
-  // An axis up to four radii behind a wall still counts as in it (a thin guidewire only queries nearby walls).
-  settings.max_penetration = std::min(settings.max_penetration, 4.0 * radius);
+  // An axis up to two radii behind a wall still counts as in it (a thin guidewire only queries nearby walls):
+  // deeper free motions are redone in smaller steps by the swept check and the last-pass rule.
+  settings.max_penetration = std::min(settings.max_penetration, 2.0 * radius);
   if (scene.instrument.insertion) {
     settings.port = scene.instrument.base.position;
     settings.port_axis = scene.instrument.base.orientation * Eigen::Vector3d::UnitX();
