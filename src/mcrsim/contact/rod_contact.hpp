@@ -45,8 +45,12 @@ class RodContactSolver {
   // Corrects `state` (free motion from `start` over one step) for the contacts found at it. `matrix` is the
   // factorised Newton matrix of that free motion; `loads.prescribed` nodes do not move. Returns the contacts
   // with their forces: A is in force units, so the multipliers are forces (N).
+  // With `warm`, the friction solve starts from the forces of the contacts given to remember() that match the
+  // contacts found now (same segment, points at most a diameter or two probes apart, the same wall direction).
   std::vector<RodContact> correct(const Rod& rod, const RodState& start, RodState& state,
-                                  const BlockTridiagonal& matrix, const StepLoads& loads);
+                                  const BlockTridiagonal& matrix, const StepLoads& loads, bool warm = false);
+  // The contacts of an accepted step: the next step's warm start.
+  void remember(const std::vector<RodContact>& contacts) { previous_ = contacts; }
 
   // Whether the last correct() met an indefinite Delassus matrix (an unstable free motion): its correction
   // is then unreliable, and the step is better redone in smaller steps, whose inertia stabilises it.
@@ -61,6 +65,7 @@ class RodContactSolver {
   std::vector<RodSegment> segments_;
   std::vector<ContactCandidate> candidates_;
   bool indefinite_ = false;
+  std::vector<RodContact> previous_;
 };
 
 }  // namespace mcrsim

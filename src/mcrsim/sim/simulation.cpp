@@ -119,7 +119,8 @@ void Simulation::solve_step(double dt, int depth) {
     const std::vector<Eigen::Vector3d> free_positions = state_.position;
     bool unstable = false, unresolved = false;
     for (int pass = 0; pass < kContactPasses; ++pass) {
-      const std::vector<RodContact> found = contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_);
+      const std::vector<RodContact> found =
+          contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_, pass == 0);
       unstable = unstable || contact_->indefinite();
       merge_contacts(found);
       double deepest = 0.0;
@@ -164,6 +165,7 @@ void Simulation::solve_step(double dt, int depth) {
       solve_step(0.5 * dt, depth + 1);
       return;
     }
+    contact_->remember(contacts_);
     for (std::size_t i = 0; i < state_.position.size(); ++i) {
       state_.velocity[i] = (state_.position[i] - start.position[i]) / dt;
       state_.angular_velocity[i] = so3::log(start.orientation[i].conjugate() * state_.orientation[i]) / dt;
