@@ -92,9 +92,11 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
   if (preset) scene.contact.friction = preset->friction;
   if (const auto contact = root.optional_map("contact")) {
     scene.contact.friction = contact->number("friction", scene.contact.friction, Range{0.0, 2.0, "a friction coefficient between 0 and 2"});
-    scene.contact.distance = contact->number("distance", 0.0, Range{0.0, 0.05, "a distance in metres between 0 and 0.05"});
-    scene.contact.alarm_distance =
-        contact->number("alarm_distance", 1e-3, Range{0.0, 0.1, "a distance in metres between 0 and 0.1"});
+    // Defaults from ContactSpec, the same as for a scene without a contact block.
+    scene.contact.distance =
+        contact->number("distance", scene.contact.distance, Range{0.0, 0.05, "a distance in metres between 0 and 0.05"});
+    scene.contact.alarm_distance = contact->number("alarm_distance", scene.contact.alarm_distance,
+                                                   Range{0.0, 0.1, "a distance in metres between 0 and 0.1"});
     contact->finish();
   }
 
