@@ -21,6 +21,26 @@ constexpr double kCrossingTolerance = 0.75;    // of the radius: how far behind 
 RodContactSolver::RodContactSolver(CollisionMesh mesh, RodContactSettings settings)
     : mesh_(std::move(mesh)), settings_(settings) {}
 
+Eigen::VectorXd RodContactSolver::warm_start(const Rod& rod, const RodState& state,
+                                             const std::vector<const ContactCandidate*>& kept) const {
+  Eigen::VectorXd impulse = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * kept.size()));
+  for (std::size_t c = 0; c < kept.size(); ++c) {
+    const ContactCandidate& cand = *kept[c];
+    const auto a = static_cast<std::size_t>(cand.segment);
+    const Vector3d axis = state.position[a + 1] - state.position[a];
+    const double reach = std::max(2.0 * settings_.sample_spacing, 2.0 * rod.elements[a].outer_radius);
+    const RodContact* best = nullptr;  // the nearest remembered contact that is this one
+    for (const RodContact& p : previous_) {
+      if (same_contact(p, cand, axis.norm(), reach) &&
+          (best == nullptr || std::abs(p.parameter - cand.parameter) < std::abs(best->parameter - cand.parameter))) {
+        best = &p;
+      }
+    }
+    if (best != nullptr) impulse.segment<3>(static_cast<Eigen::Index>(3 * c)) = contact_frame(cand.normal, axis) * best->force;
+  }
+  return impulse;
+}
+
 std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState& start, RodState& state,
                                                   const BlockTridiagonal& matrix, const StepLoads& loads, bool warm) {
   const int n = rod.nodes();
@@ -158,30 +178,9 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
   solver.max_iterations = 5000;
   FrictionSolution solution;
   solution.impulse = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * k));
-  // Warm start: the last accepted step's force on the same contact, in this contact's frame.
+  // Warm start: the last accepted step's force on the same contact.
   Eigen::VectorXd start_impulse;
-  if (warm && !previous_.empty()) {
-    start_impulse = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * k));
-    for (std::size_t c = 0; c < k; ++c) {
-      const ContactCandidate& cand = *kept[c];
-      const auto a = static_cast<std::size_t>(cand.segment);
-      const double length = (state.position[a + 1] - state.position[a]).norm();
-      const double reach = std::max(2.0 * settings_.sample_spacing, 2.0 * rod.elements[a].outer_radius);
-      const RodContact* best = nullptr;
-      for (const RodContact& p : previous_) {
-        if (p.segment != cand.segment || std::abs(p.parameter - cand.parameter) * length > reach ||
-            p.normal.dot(cand.normal) <= std::cos(0.5)) {
-          continue;
-        }
-        if (best == nullptr || std::abs(p.parameter - cand.parameter) < std::abs(best->parameter - cand.parameter)) best = &p;
-      }
-      if (best != nullptr) {
-        start_impulse.segment<3>(static_cast<Eigen::Index>(3 * c)) =
-            contact_frame(cand.normal, state.position[a + 1] - state.position[a]) * best->force;
-      }
-    }
-    start_impulse = start_impulse(active).eval();
-  }
+  if (warm && !previous_.empty()) start_impulse = warm_start(rod, state, kept)(active);
   if (!active.empty()) {
     const FrictionSolution reduced = solve_coulomb_friction(w, b, mu, start_impulse, solver);
     solution.impulse(active) = reduced.impulse;

@@ -6,6 +6,7 @@
 //   3. Coulomb friction: projected Gauss-Seidel on gaps (normal) and step displacements (tangential);
 //   4. correction: dq = A^-1 H^T lambda, so the corrected state closes every gap to `distance`.
 #include <Eigen/Core>
+#include <cmath>
 #include <vector>
 
 #include "mcrsim/contact/collision_mesh.hpp"
@@ -38,6 +39,15 @@ struct RodContact {
   double gap = 0.0;                                  // before correction, m
 };
 
+// Whether two contact records (ContactCandidate or RodContact) are the same contact: the same segment (of
+// current length `length`), points at most `reach` apart along it, and the same wall direction (normals within
+// half a radian).
+template <class A, class B>
+bool same_contact(const A& a, const B& b, double length, double reach) {
+  return a.segment == b.segment && std::abs(a.parameter - b.parameter) * length <= reach &&
+         a.normal.dot(b.normal) > std::cos(0.5);
+}
+
 class RodContactSolver {
  public:
   RodContactSolver(CollisionMesh mesh, RodContactSettings settings);
@@ -64,6 +74,10 @@ class RodContactSolver {
   RodContactSettings settings_;
   std::vector<RodSegment> segments_;
   std::vector<ContactCandidate> candidates_;
+  // The friction solve's starting forces, in each kept contact's frame: the remembered force on the same
+  // contact, zero where there is none.
+  Eigen::VectorXd warm_start(const Rod& rod, const RodState& state, const std::vector<const ContactCandidate*>& kept) const;
+
   bool indefinite_ = false;
   std::vector<RodContact> previous_;
 };

@@ -192,10 +192,8 @@ void Simulation::merge_contacts(const std::vector<RodContact>& found) {
     const auto a = static_cast<std::size_t>(f.segment);
     const double length = (state_.position[a + 1] - state_.position[a]).norm();
     const double reach = 2.0 * rod_.elements[a].outer_radius;
-    const auto same = std::find_if(contacts_.begin(), contacts_.end(), [&](const RodContact& c) {
-      return c.segment == f.segment && std::abs(c.parameter - f.parameter) * length <= reach &&
-             c.normal.dot(f.normal) > std::cos(0.5);
-    });
+    const auto same = std::find_if(contacts_.begin(), contacts_.end(),
+                                   [&](const RodContact& c) { return same_contact(c, f, length, reach); });
     if (same == contacts_.end()) {
       contacts_.push_back(f);
     } else {
