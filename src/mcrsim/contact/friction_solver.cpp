@@ -75,10 +75,9 @@ Eigen::Vector3d solve_single_contact(const Eigen::Matrix3d& w, const Eigen::Vect
   //    velocity's direction when it did not converge; the bracketing search below is the last resort.
   const double starts[2] = {stick_t > 0.0 ? std::atan2(-stick[2], -stick[1]) : std::atan2(r[2], r[1]),
                             std::atan2(r[2], r[1])};
-  double theta = starts[0];
   for (const double first : starts) {
     for (const double turn : {0.0, std::numbers::pi}) {
-      theta = first + turn;
+      double theta = first + turn;
       SlipState s = slip_state(w, r, mu, theta);
       for (int it = 0; it < 30 && std::abs(s.f) > tolerance; ++it) {
         if (!(std::abs(s.df) > 0.0)) break;
@@ -89,11 +88,10 @@ Eigen::Vector3d solve_single_contact(const Eigen::Matrix3d& w, const Eigen::Vect
       if (std::abs(s.f) > 1e3 * tolerance) break;  // not converged: the opposite start will not help
     }
   }
-  theta = starts[0];
 
   // Newton left the valid branch: bracket the valid roots on a grid and bisect; take the one whose
   // direction is nearest the stick guess.
-  const double guess = theta;
+  const double guess = starts[0];
   const int samples = 72;
   const double step = 2.0 * std::numbers::pi / samples;
   double best_theta = guess, best_distance = std::numeric_limits<double>::infinity();
