@@ -176,12 +176,16 @@ TEST(FrictionSolver, CoupledContactsMatchTheEnumeratedSolution) {
     }
     const Eigen::VectorXd reference = enumerate_planar(w, b, mu);
     ASSERT_EQ(reference.size(), 3 * k) << "no enumerated solution, trial " << trial;
-    FrictionSolverOptions options;
-    options.tolerance = 1e-13;
-    options.max_iterations = 5000;
-    const FrictionSolution s = solve_coulomb_friction(w, b, mu, {}, options);
-    ASSERT_TRUE(s.converged) << trial;
-    EXPECT_LT((s.impulse - reference).norm(), 1e-9 * (reference.norm() + 1.0)) << "trial " << trial;
+    for (const bool active_set : {false, true}) {
+      FrictionSolverOptions options;
+      options.tolerance = 1e-13;
+      options.max_iterations = 5000;
+      options.active_set = active_set;
+      const FrictionSolution s = solve_coulomb_friction(w, b, mu, {}, options);
+      ASSERT_TRUE(s.converged) << trial;
+      EXPECT_LT((s.impulse - reference).norm(), 1e-9 * (reference.norm() + 1.0))
+          << "trial " << trial << (active_set ? ", active set" : ", sweeps only");
+    }
   }
 }
 
@@ -204,7 +208,7 @@ TEST(FrictionSolver, ManyCoupledThreeDimensionalContactsSatisfyCoulomb) {
   }
 }
 
-TEST(FrictionSolver, WarmStartFromThePreviousStepConvergesFaster) {
+TEST(FrictionSolver, WarmStartFromThePreviousStepConvergesFasterInGaussSeidel) {
   std::mt19937 rng(14);
   std::normal_distribution<double> g;
   const int k = 20;
@@ -216,12 +220,14 @@ TEST(FrictionSolver, WarmStartFromThePreviousStepConvergesFaster) {
   Eigen::VectorXd b(3 * k);
   for (int i = 0; i < 3 * k; ++i) b[i] = (i % 3 == 0 ? -1.0 : 0.3 * g(rng));
   const std::vector<double> mu(static_cast<std::size_t>(k), 0.1);
-  const FrictionSolution previous = solve_coulomb_friction(w, b, mu);
+  FrictionSolverOptions sweeps_only;
+  sweeps_only.active_set = false;
+  const FrictionSolution previous = solve_coulomb_friction(w, b, mu, {}, sweeps_only);
   ASSERT_TRUE(previous.converged);
   Eigen::VectorXd b_next = b;
   for (int i = 0; i < 3 * k; ++i) b_next[i] += 0.01 * g(rng);
-  const FrictionSolution cold = solve_coulomb_friction(w, b_next, mu);
-  const FrictionSolution warm = solve_coulomb_friction(w, b_next, mu, previous.impulse);
+  const FrictionSolution cold = solve_coulomb_friction(w, b_next, mu, {}, sweeps_only);
+  const FrictionSolution warm = solve_coulomb_friction(w, b_next, mu, previous.impulse, sweeps_only);
   ASSERT_TRUE(cold.converged);
   ASSERT_TRUE(warm.converged);
   EXPECT_LT(warm.iterations, cold.iterations);
@@ -260,7 +266,53 @@ TEST(FrictionSolver, StronglyCoupledContactsAlongAStiffWireConverge) {
   const FrictionSolution s = solve_coulomb_friction(w, b, mu, {}, options);
   ASSERT_TRUE(s.converged) << "residual " << s.residual;
   expect_coulomb(w, b, mu, s.impulse, 1e-5);
-  std::cout << "stiff wire, 20 contacts: " << s.iterations << " sweeps\n";
+  // The same solution from Gauss-Seidel alone, which needs far more sweeps here.
+  FrictionSolverOptions sweeps_only = options;
+  sweeps_only.active_set = false;
+  sweeps_only.tolerance = 1e-10;
+  sweeps_only.max_iterations = 100000;
+  const FrictionSolution plain = solve_coulomb_friction(w, b, mu, {}, sweeps_only);
+  ASSERT_TRUE(plain.converged) << "residual " << plain.residual;
+  EXPECT_LT((s.impulse - plain.impulse).norm(), 1e-4 * plain.impulse.norm());
+  EXPECT_TRUE(s.refined);
+  EXPECT_LT(s.iterations, plain.iterations);
+  std::cout << "stiff wire, 20 contacts: " << s.iterations << " sweeps with the active-set refinement, " << plain.iterations
+            << " without\n";
+}
+
+// The active-set refinement's Newton steps: a sliding contact coupled to a stuck one and to a separated one, from
+// a cold start, is solved exactly (residual at round-off) before any sweep, with the friction force opposite to
+// the sliding velocity and of magnitude mu lambda_n.
+TEST(FrictionSolver, ActiveSetRefinementSolvesSlidingCoupledContactsExactly) {
+  std::mt19937 rng(15);
+  const int k = 3;
+  const Eigen::MatrixXd w = random_spd(3 * k, rng, 0.4);
+  Eigen::VectorXd b(3 * k);
+  b << -1.0, 2.0, 1.0,   // pressed in and driven sideways hard: slides
+      -1.0, 0.01, 0.0,   // pressed in, barely driven: sticks
+      1.0, 0.3, 0.0;     // moving away: separates
+  const std::vector<double> mu = {0.2, 0.5, 0.3};
+  FrictionSolverOptions options;
+  options.tolerance = 1e-14;
+  const FrictionSolution s = solve_coulomb_friction(w, b, mu, {}, options);
+  ASSERT_TRUE(s.converged) << "residual " << s.residual;
+  expect_coulomb(w, b, mu, s.impulse, 1e-12);
+  FrictionSolverOptions sweeps_only = options;
+  sweeps_only.active_set = false;
+  sweeps_only.max_iterations = 100000;
+  const FrictionSolution plain = solve_coulomb_friction(w, b, mu, {}, sweeps_only);
+  ASSERT_TRUE(plain.converged);
+  EXPECT_LT((s.impulse - plain.impulse).norm(), 1e-10 * plain.impulse.norm());
+  const Eigen::VectorXd v = w * s.impulse + b;
+  EXPECT_GT(v.segment<2>(1).norm(), 0.1);  // contact 0 slides, on the cone's boundary
+  EXPECT_NEAR(s.impulse.segment<2>(1).norm(), mu[0] * s.impulse[0], 1e-12);
+  EXPECT_LT(v.segment<3>(3).norm(), 1e-12);  // contact 1 sticks, inside the cone
+  EXPECT_LT(s.impulse.segment<2>(4).norm(), mu[1] * s.impulse[3]);
+  EXPECT_EQ(s.impulse.segment<3>(6).norm(), 0.0);  // contact 2 separates
+  EXPECT_GT(v[6], 0.0);
+  EXPECT_TRUE(s.refined);
+  EXPECT_EQ(s.iterations, 0);
+  std::cout << "refined: " << s.refined << " after " << s.iterations << " sweeps; sweeps alone: " << plain.iterations << "\n";
 }
 
 TEST(FrictionSolver, RejectsInconsistentInput) {

@@ -1,11 +1,13 @@
 #include "mcrsim/contact/friction_solver.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace mcrsim {
 namespace {
@@ -144,6 +146,80 @@ double residual_at(const Eigen::MatrixXd& w, const Eigen::VectorXd& v, std::span
   }
   return residual;
 }
+
+// An active-set (semismooth Newton) refinement of a Gauss-Seidel iterate. Each contact's status is read from
+// its augmented impulse lambda - rho v (Alart and Curnier 1991): separated where its normal part is not
+// positive, stuck inside the cone, sliding on its boundary otherwise (friction along its tangential part). With the
+// statuses and sliding directions held, the Coulomb conditions are linear in the impulses (stick: v = 0; slip:
+// v_n = 0 and lambda_t = -mu lambda_n s; separated: lambda = 0). Their solution is taken only when it solves
+// the whole problem (its residual meets the threshold); statuses and directions are re-read from it a few
+// times. Gauss-Seidel converges slowly where contacts are coupled through a stiff rod; this ends it once the
+// statuses are known.
+bool refine_active_set(const Eigen::MatrixXd& w, const Eigen::VectorXd& b, std::span<const double> friction,
+                       double threshold, FrictionSolution& out) {
+  constexpr int kRounds = 8;
+  const Eigen::Index n = b.size();
+  Eigen::VectorXd lambda = out.impulse, v = out.velocity;
+  std::vector<Eigen::Index> rows;  // the active contacts' components: separated contacts have lambda = 0
+  for (int round = 0; round < kRounds; ++round) {
+    rows.clear();
+    for (Eigen::Index o = 0; o < n; o += 3) {
+      if (lambda[o] - v[o] / w(o, o) > 0.0) rows.insert(rows.end(), {o, o + 1, o + 2});
+    }
+    const auto m = static_cast<Eigen::Index>(rows.size());
+    Eigen::MatrixXd a(m, m);
+    Eigen::VectorXd rhs(m);
+    for (Eigen::Index q = 0; q < m; q += 3) {
+      const Eigen::Index o = rows[static_cast<std::size_t>(q)];
+      const double mu = friction[static_cast<std::size_t>(o / 3)], rho = 1.0 / w(o, o);
+      const Eigen::Vector3d augmented = lambda.segment<3>(o) - rho * v.segment<3>(o);
+      const double tangential = augmented.tail<2>().norm();
+      a.middleRows<3>(q) = w(Eigen::seqN(o, 3), rows);
+      rhs.segment<3>(q) = -b.segment<3>(o);
+      if (tangential > mu * augmented[0]) {
+        // Sliding: v_n = 0, and lambda_t = mu lambda_n s(x) with s(x) = x / |x| the direction of the augmented
+        // tangential impulse x = lambda_t - rho v_t, linearised about the current x0 (ds = P dx / |x0|,
+        // P = I - s s^T, and P x0 = 0): lambda_t - mu s lambda_n - c P (lambda_t - rho W_t lambda - rho b_t) = 0
+        // with c = mu lambda_n / |x0|.
+        const Eigen::Vector2d along = augmented.tail<2>() / tangential;
+        const Eigen::Matrix2d p = Eigen::Matrix2d::Identity() - along * along.transpose();
+        const double c = mu * std::max(lambda[o], 0.0) / tangential;
+        a.middleRows<2>(q + 1) = ((c * rho) * p) * a.middleRows<2>(q + 1);
+        a.block<2, 2>(q + 1, q + 1) += Eigen::Matrix2d::Identity() - c * p;
+        a.block<2, 1>(q + 1, q) -= mu * along;
+        rhs.segment<2>(q + 1) = ((c * rho) * p) * rhs.segment<2>(q + 1);
+      }  // else stuck: v = 0
+    }
+    const Eigen::VectorXd active = m > 0 ? Eigen::VectorXd(a.partialPivLu().solve(rhs)) : Eigen::VectorXd();
+    if (!active.allFinite()) return false;
+    lambda.setZero();
+    lambda(rows) = active;
+    // A contact held active at the boundary of separation keeps a round-off force (1e-17 of the largest):
+    // it is separated.
+    const double largest = m > 0 ? active(Eigen::seq(0, m - 1, 3)).cwiseAbs().maxCoeff() : 0.0;
+    for (const Eigen::Index o : rows) {
+      if (o % 3 == 0 && std::abs(lambda[o]) <= 1e-12 * largest) lambda.segment<3>(o).setZero();
+    }
+    v = b;
+    v.noalias() += w(Eigen::all, rows) * lambda(rows);
+    const double residual = residual_at(w, v, friction, lambda);
+    if (residual <= threshold) {
+      out.impulse = lambda;
+      out.velocity = v;
+      out.residual = residual;
+      out.converged = true;
+      out.refined = true;
+      return true;
+    }
+  }
+  return false;
+}
+
+// Gauss-Seidel sweeps after which the active-set refinement is tried: a few early, then ever more rarely.
+bool refine_after(int sweeps) {
+  return sweeps == 0 || sweeps == 3 || sweeps == 10 || (sweeps >= 30 && sweeps % 30 == 0);
+}
+
 }  // namespace
 
 double coulomb_residual(const Eigen::MatrixXd& delassus, const Eigen::VectorXd& free_velocity,
@@ -182,6 +258,7 @@ FrictionSolution solve_coulomb_friction(const Eigen::MatrixXd& w, const Eigen::V
     out.converged = true;
     return out;
   }
+  if (options.active_set && refine_after(0) && refine_active_set(w, b, friction, threshold, out)) return out;
   for (out.iterations = 1; out.iterations <= options.max_iterations; ++out.iterations) {
     // 2. One sweep: each contact's exact local problem with the others' impulses fixed.
     for (Eigen::Index i = 0; i < k; ++i) {
@@ -201,6 +278,8 @@ FrictionSolution solve_coulomb_friction(const Eigen::MatrixXd& w, const Eigen::V
       out.converged = true;
       return out;
     }
+    if (options.active_set && refine_after(out.iterations) && refine_active_set(w, b, friction, threshold, out))
+      return out;
   }
   out.iterations = options.max_iterations;
   return out;

@@ -15,18 +15,25 @@ struct FrictionSolverOptions {
   // Stop when the Coulomb residual (below) is at most tolerance * max(|b|_inf, tiny).
   double tolerance = 1e-10;
   int max_iterations = 500;
+  // Between sweeps (before the first, after 3 and 10, then every 30), try to end the solve with an active-set
+  // refinement: the statuses (separated, stuck, sliding) read from the iterate, then semismooth Newton steps.
+  bool active_set = true;
 };
 
 struct FrictionSolution {
   Eigen::VectorXd impulse;  // 3k, per contact [lambda_n, lambda_t1, lambda_t2]
   Eigen::VectorXd velocity;  // 3k, v = W lambda + b
   int iterations = 0;        // Gauss-Seidel sweeps
+  bool refined = false;      // ended by the active-set refinement
   double residual = 0.0;     // coulomb_residual at the returned impulse, in units of b
   bool converged = false;
 };
 
 // Projected block Gauss-Seidel: each sweep solves every contact's 3x3 Coulomb problem exactly with
-// the others' impulses fixed. `warm_start` (3k or empty) is projected onto the cones first.
+// the others' impulses fixed. `warm_start` (3k or empty) is projected onto the cones first. Gauss-Seidel
+// converges slowly where the contacts are coupled through a stiff rod; an active-set refinement (semismooth
+// Newton on the Alart-Curnier equations with the statuses read from the iterate) ends the solve as soon as
+// it meets the tolerance, usually before the first sweep.
 // Throws std::invalid_argument on inconsistent sizes, negative friction or a non-positive W_nn.
 FrictionSolution solve_coulomb_friction(const Eigen::MatrixXd& delassus, const Eigen::VectorXd& free_velocity,
                                         std::span<const double> friction, const Eigen::VectorXd& warm_start = {},
