@@ -75,6 +75,7 @@ Eigen::Matrix3d contact_frame(const Eigen::Vector3d& normal, const Eigen::Vector
 CollisionMesh::CollisionMesh(TriangleMesh mesh) : mesh_(std::move(mesh)) {
   const std::size_t nt = mesh_.triangles.size(), nv = mesh_.vertices.size();
   face_normals_.resize(nt);
+  corners_.resize(nt);
   vertex_normals_.assign(nv, Eigen::Vector3d::Zero());
   triangle_edges_.resize(nt);
   std::vector<Aabb> boxes(nt);
@@ -89,6 +90,7 @@ CollisionMesh::CollisionMesh(TriangleMesh mesh) : mesh_(std::move(mesh)) {
       boxes[t].grow(corner[k]);
       bounds_.grow(corner[k]);
     }
+    corners_[t] = {corner[0], corner[1], corner[2]};
     face_normals_[t] = normalized_or((corner[1] - corner[0]).cross(corner[2] - corner[0]), Eigen::Vector3d::UnitZ());
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d e1 = corner[(k + 1) % 3] - corner[k], e2 = corner[(k + 2) % 3] - corner[k];
@@ -147,20 +149,29 @@ ClosestPoint CollisionMesh::closest_point(const Eigen::Vector3d& p, double max_d
 }
 
 void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, double parameter, double radius,
-                          const ProximityOptions& options, std::span<const int> nearby,
+                          const ProximityOptions& options, std::span<const int> nearby, std::vector<Reached>& reached,
                           std::vector<ContactCandidate>& out) const {
   const double front = radius + options.alarm_distance;
   const double behind = options.max_penetration < 0.0 ? radius : options.max_penetration;
   const double reach = std::max(front, behind);
   const std::size_t first_of_probe = out.size();
+  // 1. The closest point of every triangle within reach.
+  reached.clear();
   for (const int t : nearby) {
     if (triangle_boxes_[static_cast<std::size_t>(t)].squared_distance(p) > reach * reach) continue;
-    const TrianglePoint tp = closest_point_on_triangle(p, vertex(t, 0), vertex(t, 1), vertex(t, 2));
+    const TriangleCorners& k = corners_[static_cast<std::size_t>(t)];
+    const TrianglePoint tp = closest_point_on_triangle(p, k.a, k.b, k.c);
     const double d = (p - tp.point).norm();
-    if (d > reach) continue;
+    if (d <= reach) reached.push_back({t, d, tp});
+  }
+  // 2. The local minima of the distance among them.
+  for (const Reached& r : reached) {
+    const int t = r.triangle;
+    const double d = r.distance;
+    const TrianglePoint& tp = r.point;
     // A point on an edge or vertex is a local minimum of the distance over the surface only if no
     // triangle around that feature comes closer; each feature is then reported once, from the
-    // lowest-numbered triangle around it.
+    // lowest-numbered triangle around it. A triangle around it that is not within reach is farther.
     const double tolerance = 1e-12 + 1e-9 * d;
     if (tp.feature != MeshFeature::face) {
       const bool is_edge = tp.feature == MeshFeature::edge;
@@ -171,8 +182,15 @@ void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, double paramete
       const int begin = offsets[static_cast<std::size_t>(id)], end = offsets[static_cast<std::size_t>(id) + 1];
       if (around[static_cast<std::size_t>(begin)] != t) continue;  // the lists are sorted by triangle
       bool closer_around = false;
-      for (int i = begin + 1; i < end && !closer_around; ++i)
-        closer_around = std::sqrt(squared_distance_to_triangle(p, around[static_cast<std::size_t>(i)])) < d - tolerance;
+      for (int i = begin + 1; i < end && !closer_around; ++i) {
+        const int u = around[static_cast<std::size_t>(i)];
+        for (const Reached& other : reached) {
+          if (other.triangle == u) {
+            closer_around = other.distance < d - tolerance;
+            break;
+          }
+        }
+      }
       if (closer_around) continue;
     }
     const Eigen::Vector3d pseudo = pseudo_normal(t, tp.feature, tp.feature_index);
@@ -206,6 +224,7 @@ void CollisionMesh::proximity(std::span<const RodSegment> segments, const Proxim
   // for a long element lying across a vessel, gather a box of wall far larger than the probes' reach.
   constexpr int kProbesPerQuery = 4;
   std::vector<int> nearby;
+  std::vector<Reached> reached;
   for (std::size_t i = 0; i < segments.size(); ++i) {
     const RodSegment& s = segments[i];
     const double reach = std::max(s.radius + options.alarm_distance,
@@ -225,7 +244,7 @@ void CollisionMesh::proximity(std::span<const RodSegment> segments, const Proxim
       tree_.for_each_overlapping(box.inflated(reach), [&](int t) { nearby.push_back(t); });
       if (nearby.empty()) continue;
       for (int k = first; k <= end; ++k) {
-        probe(s.start + at(k) * (s.end - s.start), static_cast<int>(i), at(k), s.radius, options, nearby, out);
+        probe(s.start + at(k) * (s.end - s.start), static_cast<int>(i), at(k), s.radius, options, nearby, reached, out);
       }
     }
   }

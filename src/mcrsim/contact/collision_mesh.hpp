@@ -99,14 +99,24 @@ class CollisionMesh {
   std::vector<ContactCandidate> proximity(std::span<const RodSegment> segments, const ProximityOptions& options) const;
 
  private:
+  // A triangle within a probe's reach, and its closest point to the probe.
+  struct Reached {
+    int triangle;
+    double distance;
+    TrianglePoint point;
+  };
   void probe(const Eigen::Vector3d& p, int segment, double parameter, double radius, const ProximityOptions& options,
-             std::span<const int> nearby, std::vector<ContactCandidate>& out) const;
+             std::span<const int> nearby, std::vector<Reached>& reached, std::vector<ContactCandidate>& out) const;
   double squared_distance_to_triangle(const Eigen::Vector3d& p, int triangle) const;
 
   TriangleMesh mesh_;
   AabbTree tree_;
   Aabb bounds_;
   std::vector<Aabb> triangle_boxes_;
+  struct TriangleCorners {
+    Eigen::Vector3d a, b, c;
+  };
+  std::vector<TriangleCorners> corners_;  // each triangle's corners, together: the probes' inner loop reads them
   std::vector<Eigen::Vector3d> face_normals_;
   std::vector<Eigen::Vector3d> vertex_normals_;  // angle-weighted
   std::vector<Eigen::Vector3d> edge_normals_;    // sum of the adjacent face normals, normalised

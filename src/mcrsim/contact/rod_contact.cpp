@@ -42,22 +42,43 @@ Eigen::VectorXd RodContactSolver::warm_start(const Rod& rod, const RodState& sta
 }
 
 std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState& start, RodState& state,
-                                                  const BlockTridiagonal& matrix, const StepLoads& loads, bool warm) {
+                                                  const BlockTridiagonal& matrix, const StepLoads& loads, Pass pass) {
+  const bool first_pass = pass == Pass::first;
   const int n = rod.nodes();
   std::vector<bool> prescribed(static_cast<std::size_t>(n), false);
   for (const PrescribedNode& p : loads.prescribed) prescribed[static_cast<std::size_t>(p.node)] = true;
 
-  // 1. Detection on the free motion.
-  segments_.resize(static_cast<std::size_t>(n - 1));
-  for (int e = 0; e + 1 < n; ++e) {
+  // 1. Detection on the free motion, from the first segment that can move (the prescribed nodes are the
+  // proximal ones, outside the entry).
+  int movable = 0;
+  while (movable + 1 < n && prescribed[static_cast<std::size_t>(movable)] && prescribed[static_cast<std::size_t>(movable + 1)])
+    ++movable;
+  // A further pass re-probes only the segments that met a wall in the first pass or have since moved by half
+  // the alarm distance: any other is still farther than that from every wall.
+  if (first_pass) {
+    first_positions_ = state.position;
+    near_wall_.assign(static_cast<std::size_t>(n), 0);
+  }
+  const double settled = 0.5 * (settings_.alarm_distance + settings_.distance);
+  segments_.clear();
+  probed_.clear();
+  for (int e = movable; e + 1 < n; ++e) {
     const auto u = static_cast<std::size_t>(e);
-    segments_[u] = {state.position[u], state.position[u + 1], rod.elements[u].outer_radius};
+    if (!first_pass && !near_wall_[u] && (state.position[u] - first_positions_[u]).norm() < settled &&
+        (state.position[u + 1] - first_positions_[u + 1]).norm() < settled)
+      continue;
+    segments_.push_back({state.position[u], state.position[u + 1], rod.elements[u].outer_radius});
+    probed_.push_back(e);
   }
   ProximityOptions options;
   options.alarm_distance = settings_.alarm_distance + settings_.distance;
   options.max_sample_spacing = settings_.sample_spacing;
   options.max_penetration = settings_.max_penetration;
   mesh_.proximity(segments_, options, candidates_);
+  for (ContactCandidate& c : candidates_) {
+    c.segment = probed_[static_cast<std::size_t>(c.segment)];
+    if (first_pass) near_wall_[static_cast<std::size_t>(c.segment)] = 1;
+  }
 
   // Keep per segment the closest candidate of each distinct wall direction (a channel's floor and ceiling are
   // two), and only candidates of segments that can move, beyond the entry port.
@@ -180,7 +201,7 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
   solution.impulse = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * k));
   // Warm start: the last accepted step's force on the same contact.
   Eigen::VectorXd start_impulse;
-  if (warm && !previous_.empty()) start_impulse = warm_start(rod, state, kept)(active);
+  if (first_pass && !previous_.empty()) start_impulse = warm_start(rod, state, kept)(active);
   if (!active.empty()) {
     const FrictionSolution reduced = solve_coulomb_friction(w, b, mu, start_impulse, solver);
     solution.impulse(active) = reduced.impulse;

@@ -52,13 +52,17 @@ class RodContactSolver {
  public:
   RodContactSolver(CollisionMesh mesh, RodContactSettings settings);
 
+  // The first correction of a step, or a further one on the state the earlier ones corrected.
+  enum class Pass { first, further };
   // Corrects `state` (free motion from `start` over one step) for the contacts found at it. `matrix` is the
   // factorised Newton matrix of that free motion; `loads.prescribed` nodes do not move. Returns the contacts
   // with their forces: A is in force units, so the multipliers are forces (N).
-  // With `warm`, the friction solve starts from the forces of the contacts given to remember() that match the
-  // contacts found now (same segment, points at most a diameter or two probes apart, the same wall direction).
+  // The first pass probes every segment that can move, and its friction solve starts from the forces of the
+  // contacts given to remember() that match the contacts found now (same segment, points at most a diameter
+  // or two probes apart, the same wall direction). A further pass probes only the segments that met a wall in
+  // the first pass or have moved by half the alarm distance since.
   std::vector<RodContact> correct(const Rod& rod, const RodState& start, RodState& state,
-                                  const BlockTridiagonal& matrix, const StepLoads& loads, bool warm = false);
+                                  const BlockTridiagonal& matrix, const StepLoads& loads, Pass pass = Pass::first);
   // The contacts of an accepted step: the next step's warm start.
   void remember(const std::vector<RodContact>& contacts) { previous_ = contacts; }
 
@@ -74,6 +78,9 @@ class RodContactSolver {
   RodContactSettings settings_;
   std::vector<RodSegment> segments_;
   std::vector<ContactCandidate> candidates_;
+  std::vector<int> probed_;                      // segment of each entry of segments_
+  std::vector<Eigen::Vector3d> first_positions_;  // node positions at the step's first pass
+  std::vector<char> near_wall_;                   // per segment: candidates in the step's first pass
   // The friction solve's starting forces, in each kept contact's frame: the remembered force on the same
   // contact, zero where there is none.
   Eigen::VectorXd warm_start(const Rod& rod, const RodState& state, const std::vector<const ContactCandidate*>& kept) const;

@@ -120,7 +120,8 @@ void Simulation::solve_step(double dt, int depth) {
     bool unstable = false, unresolved = false;
     for (int pass = 0; pass < kContactPasses; ++pass) {
       const std::vector<RodContact> found =
-          contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_, pass == 0);
+          contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_,
+                            pass == 0 ? RodContactSolver::Pass::first : RodContactSolver::Pass::further);
       unstable = unstable || contact_->indefinite();
       merge_contacts(found);
       double deepest = 0.0;
