@@ -1,13 +1,20 @@
 // One whole time step (free motion, detection, friction solve, correction, swept check) in the contact-rich
 // part of the shipped scenarios: each scene is replayed to a moment with the instrument against the walls,
-// then steps are timed from there. Counters: contacts per step and Newton iterations per step.
+// then steps are timed from there. Counters: contacts per step and Newton iterations per step. Two more cases
+// time the whole 30 s runs of the contact tests in the shared real meshes (../shared/data/meshes, skipped when
+// absent): the aortic-arch catheter pushed into the real aorta, and the validation instrument steered in the
+// planar phantom.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <numbers>
 #include <string>
 
+#include "mcrsim/core/yaml_reader.hpp"
 #include "mcrsim/scene/scene.hpp"
 #include "mcrsim/sim/run.hpp"
 #include "mcrsim/sim/simulation.hpp"
@@ -26,8 +33,24 @@ std::unique_ptr<mcrsim::Simulation> warmed(const std::string& file, double warm_
   return sim;
 }
 
-void step_scenario(benchmark::State& state, const std::string& file, double warm_up) {
-  const auto sim = warmed(file, warm_up);
+std::filesystem::path shared_meshes() {
+  if (const char* env = std::getenv("MCRSIM_SHARED_DIR")) return std::filesystem::path(env) / "data" / "meshes";
+  return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "shared" / "data" / "meshes";
+}
+
+// A scene given as YAML text, its inputs as CSV rows (t, bx, by, bz, insertion_speed), replayed to `warm_up`.
+std::unique_ptr<mcrsim::Simulation> warmed_text(const std::string& name, const std::string& yaml, const std::string& rows,
+                                                double warm_up) {
+  const std::filesystem::path inputs = std::filesystem::temp_directory_path() / ("mcrsim_bench_" + name + ".csv");
+  std::ofstream(inputs) << "t,bx,by,bz,insertion_speed\n" << rows;
+  const mcrsim::Scene scene = mcrsim::parse_scene(mcrsim::YamlReader::from_string(yaml, name + ".yaml"), ".");
+  auto sim = std::make_unique<mcrsim::Simulation>(scene, mcrsim::InputSchedule::load(inputs));
+  const long steps = std::lround(warm_up / scene.time_step);
+  for (long k = 0; k < steps; ++k) sim->step();
+  return sim;
+}
+
+void time_steps(benchmark::State& state, mcrsim::Simulation* sim) {
   const long contacts0 = sim->totals().contacts, newton0 = sim->totals().newton_iterations, steps0 = sim->totals().steps;
   const long sub0 = sim->totals().substeps;
   for (auto _ : state) sim->step();
@@ -36,6 +59,10 @@ void step_scenario(benchmark::State& state, const std::string& file, double warm
   state.counters["newton_per_step"] = static_cast<double>(sim->totals().newton_iterations - newton0) / steps;
   state.counters["substeps_per_step"] = static_cast<double>(sim->totals().substeps - sub0) / steps;
   state.counters["steps_per_s"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
+}
+
+void step_scenario(benchmark::State& state, const std::string& file, double warm_up) {
+  time_steps(state, warmed(file, warm_up).get());
 }
 
 // Planar vasculature: the tip in the lower branches, against the channel walls (from t = 8 s).
@@ -49,5 +76,48 @@ BENCHMARK(BM_StepAorticArch)->Unit(benchmark::kMicrosecond)->Iterations(200);
 // ICA, medium tip: in the siphon (from t = 12 s).
 void BM_StepCarotidSiphon(benchmark::State& state) { step_scenario(state, "ica_aneurysm_medium.yaml", 12.0); }
 BENCHMARK(BM_StepCarotidSiphon)->Unit(benchmark::kMicrosecond)->Iterations(400);
+
+// The shared real aorta (J2-Naviworks.stl), the medium aortic-arch catheter pushed in at 1 cm/s from the
+// reference entry with no field, as in the shared-aorta contact test: the whole 30 s (0.3 m) run, the catheter
+// buckling over the arch against several walls in its second half.
+void BM_StepSharedAorta(benchmark::State& state) {
+  const auto mesh = shared_meshes() / "J2-Naviworks.stl";
+  if (!std::filesystem::exists(mesh)) return state.SkipWithError(("needs " + mesh.string() + " (../shared is absent)").c_str());
+  const auto sim = warmed_text("shared_aorta", R"(
+instrument:
+  preset: aa_medium
+  base: {position: [-0.075, -0.001, -0.020], orientation: [0, -0.3826834323650898, 0, 0.9238795325112867]}
+  insertion: 0.02
+environment:
+  - {mesh: )" + mesh.string() + ", scale: 0.001, flip_normals: true}\n", "0,0,0,0,0.01\n", 0.0);
+  time_steps(state, sim.get());
+}
+BENCHMARK(BM_StepSharedAorta)->Unit(benchmark::kMicrosecond)->Iterations(1500);
+
+// The shared planar phantom (flat_model_circles.stl, closed by the generated plate's floor and lid), the
+// validation instrument inserted at 4 mm/s and steered by 20 mT sweeping +-60 deg at 0.1 Hz, as in the shared
+// planar contact test: the whole 30 s run among the posts.
+void BM_StepSharedPlanarPhantom(benchmark::State& state) {
+  const auto mesh = shared_meshes() / "flat_model_circles.stl";
+  if (!std::filesystem::exists(mesh)) return state.SkipWithError(("needs " + mesh.string() + " (../shared is absent)").c_str());
+  std::string rows;
+  for (int k = 0; k <= 300; ++k) {
+    const double t = 0.1 * k;
+    const double angle = (60.0 * std::numbers::pi / 180.0) * std::sin(2.0 * std::numbers::pi * 0.1 * t);
+    rows += std::to_string(t) + "," + std::to_string(0.02 * std::cos(angle)) + "," +
+            std::to_string(0.02 * std::sin(angle)) + ",0,0.004\n";
+  }
+  const auto sim = warmed_text("shared_planar", R"(
+instrument:
+  preset: validation
+  base: {position: [-0.040, 0.010, 0.0], orientation: [0, 0, 0, 1]}
+  insertion: 0.02
+environment:
+  - {anatomy: planar_calibration}
+  - {mesh: )" + mesh.string() + ", scale: 0.001, pose: {position: [0, 0, -0.002], orientation: [0, 0, 0, 1]}}\n",
+                               rows, 0.0);
+  time_steps(state, sim.get());
+}
+BENCHMARK(BM_StepSharedPlanarPhantom)->Unit(benchmark::kMicrosecond)->Iterations(1500);
 
 }  // namespace
