@@ -32,13 +32,10 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
   double radius = 1.0;
   for (const ElementProperties& e : rod.elements) radius = std::min(radius, e.outer_radius);
   settings.sample_spacing = std::max(radius, 2e-4);  // a probe every rod radius, so curved walls are seen
-  // An axis behind a wall still counts as in it up to three radii deep, but no deeper than the probes reach in
-  // front of a wall (a radius plus the alarm distance), so that the probes' reach is set by the alarm distance.
-  // A free motion that springs the long tip element of a quasi-static rod into a post (the magnet turning it
-  // into the post once the contact force is gone) goes that deep; deeper free motions are redone in smaller
-  // steps by the swept check and the last-pass rule.
-  settings.max_penetration =
-      std::min({settings.max_penetration, 3.0 * radius, radius + settings.alarm_distance + settings.distance});
+  // An axis up to two radii behind a wall still counts as in it (a thin guidewire only queries nearby walls):
+  // deeper free motions are redone in smaller steps by the swept check and the last-pass rule. (Three radii let
+  // the steered instrument in the shared planar phantom ride up onto the lid: posts' caps seen from inside.)
+  settings.max_penetration = std::min(settings.max_penetration, 2.0 * radius);
   if (scene.instrument.insertion) {
     settings.port = scene.instrument.base.position;
     settings.port_axis = scene.instrument.base.orientation * Eigen::Vector3d::UnitX();
