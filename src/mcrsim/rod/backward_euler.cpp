@@ -18,6 +18,20 @@ using Eigen::Vector3d;
 
 namespace {
 
+// so3::exp for the update: below 0.02 rad (nearly every Newton increment) the half-angle cosine and sin(theta/2)/theta
+// are their Taylor series, accurate to rounding there (the first omitted terms are below 1e-20 of the sum),
+// instead of two calls into libm.
+Quaterniond exp_update(const Vector3d& v) {
+  const double t2 = v.squaredNorm();
+  if (t2 < 4e-4) {
+    const double x2 = 0.25 * t2;  // (theta/2)^2
+    const double c = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0 - x2 * (1.0 / 720.0 - x2 / 40320.0)));
+    const double s = 0.5 * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0 - x2 * (1.0 / 5040.0 - x2 / 362880.0))));
+    return Quaterniond(c, s * v.x(), s * v.y(), s * v.z());
+  }
+  return so3::exp(v);
+}
+
 // Applies scale * increment to the state. Positions follow the rotation of each element chord to second order:
 // node i+1 moves by its increment plus the accumulated difference between the chord rotated by the element's
 // mean rotation increment and its linearisation, exp(w) d - d - w x d (zero at prescribed nodes, which stay
@@ -30,7 +44,7 @@ __attribute__((flatten)) void retract(RodState& s, const std::vector<Vector6d>& 
   if (!follow_chords) {
     for (std::size_t i = 0; i < n; ++i) {
       s.position[i] += scale * increment[i].head<3>();
-      s.orientation[i] = (s.orientation[i] * so3::exp(scale * increment[i].tail<3>())).normalized();
+      s.orientation[i] = (s.orientation[i] * exp_update(scale * increment[i].tail<3>())).normalized();
     }
     return;
   }
@@ -46,12 +60,12 @@ __attribute__((flatten)) void retract(RodState& s, const std::vector<Vector6d>& 
     } else if (i > 0) {
       const Vector3d d = x - previous_x;
       const Vector3d we = 0.5 * (previous_w + w);
-      carry += so3::exp(we) * d - d - we.cross(d);
+      carry += exp_update(we) * d - d - we.cross(d);
     }
     previous_x = x;
     previous_w = w;
     s.position[i] = x + scale * increment[i].head<3>() + carry;
-    s.orientation[i] = (s.orientation[i] * so3::exp(delta)).normalized();
+    s.orientation[i] = (s.orientation[i] * exp_update(delta)).normalized();
   }
 }
 
@@ -174,7 +188,15 @@ __attribute__((flatten)) void BackwardEulerStepper::assemble_into(const RodState
   for (std::size_t i = 0; i < ufirst; ++i) velocity_[i].setZero();
   for (std::size_t i = ufirst; i < un; ++i) {
     const Vector3d v = (trial.position[i] - start.position[i]) / h;
-    const Vector3d psi = so3::log(start.orientation[i].conjugate() * trial.orientation[i]);
+    // With the matrix, psi and the coefficient of J_r^{-1}(psi) come from the relative quaternion together
+    // (one atan2); psi is the same as so3::log's.
+    RelativeRotation relative{Vector3d::Zero(), {0.0, 0.0}};
+    if (with_matrix) {
+      relative = relative_rotation(start.orientation[i], trial.orientation[i]);
+    } else {
+      relative.psi = so3::log(start.orientation[i].conjugate() * trial.orientation[i]);
+    }
+    const Vector3d& psi = relative.psi;
     const Vector3d w = psi / h;
     velocity_[i].head<3>() = v;
     velocity_[i].tail<3>() = w;
@@ -186,7 +208,8 @@ __attribute__((flatten)) void BackwardEulerStepper::assemble_into(const RodState
     residual[i].tail<3>() += J.cwiseProduct(w - start.angular_velocity[i]) / h + w.cross(Jw) + alpha * Jw;
     if (!with_matrix) continue;
 
-    velocity_jacobian[i] = so3::right_jacobian_inverse(psi);
+    const Matrix3d hp = so3::hat(psi);
+    velocity_jacobian[i] = Matrix3d::Identity() + 0.5 * hp + relative.coef.c * hp * hp;  // J_r^{-1}(psi)
     matrix.diag(static_cast<int>(i)).topLeftCorner<3, 3>() += m * (1.0 / (h * h) + alpha / h) * Matrix3d::Identity();
     const Matrix3d dres_dw = Matrix3d(J.asDiagonal()) * (1.0 / h + alpha) + so3::hat(w) * J.asDiagonal() - so3::hat(Jw);
     matrix.diag(static_cast<int>(i)).bottomRightCorner<3, 3>() += dres_dw * velocity_jacobian[i] / h;
@@ -197,19 +220,22 @@ __attribute__((flatten)) void BackwardEulerStepper::assemble_into(const RodState
     const double beta = settings_.rayleigh_stiffness;
     thread_local std::vector<Vector6d> ku;
     damping_.multiply(velocity_, ku);
-    auto scaled = [&](const Matrix6d& k, std::size_t j) {
-      Matrix6d out;
-      out.leftCols<3>() = k.leftCols<3>() / h;
-      out.rightCols<3>() = k.rightCols<3>() * velocity_jacobian[j] / h;
-      return out;
+    // d(beta K u)/dq: beta K / h on translations, beta K J_r^{-1} / h on rotation increments.
+    const double bh = beta / h;
+    if (with_matrix) {
+      for (std::size_t j = ufirst; j < un; ++j) velocity_jacobian[j] *= bh;
+    }
+    auto add_scaled = [&](Matrix6d& out, const Matrix6d& k, std::size_t j) {
+      out.leftCols<3>() += bh * k.leftCols<3>();
+      out.rightCols<3>().noalias() += k.rightCols<3>() * velocity_jacobian[j];
     };
     for (std::size_t i = ufirst; i < un; ++i) {
       residual[i] += beta * ku[i];
       if (!with_matrix) continue;
       const int ii = static_cast<int>(i);
-      matrix.diag(ii) += beta * scaled(damping_.diag(ii), i);
-      if (i > ufirst) matrix.lower(ii) += beta * scaled(damping_.lower(ii), i - 1);
-      if (i + 1 < un) matrix.upper(ii) += beta * scaled(damping_.upper(ii), i + 1);
+      add_scaled(matrix.diag(ii), damping_.diag(ii), i);
+      if (i > ufirst) add_scaled(matrix.lower(ii), damping_.lower(ii), i - 1);
+      if (i + 1 < un) add_scaled(matrix.upper(ii), damping_.upper(ii), i + 1);
     }
   }
 
@@ -292,13 +318,16 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
     double scale = 1.0;
     double simplified = 0.0;
     bool accepted = false;
+    bool speculated = false;  // the accepted trial's matrix is in trial_matrix_
     for (;;) {
       trial.position = state.position;
       trial.orientation = state.orientation;
       retract(trial, increment_, scale, prescribed_, follow_chords);
       // The first step from the start state rarely contracts fast enough for its factorisation to be kept: its
-      // trial is assembled with its matrix, as the next iterate's.
-      const bool with_matrix = factorisations == 1 && !chord && scale == 1.0;
+      // trial is assembled with its matrix, as the next iterate's, unless the last solve's first full step was
+      // rejected (a snap-through under way, where that matrix is mostly thrown away).
+      const bool with_matrix = factorisations == 1 && !chord && scale == 1.0 && first_trial_accepted_;
+      speculated = with_matrix;
       assemble_into(start, trial, dt, &field, loads, false, trial_residual_, with_matrix ? &trial_matrix_ : nullptr);
       right_hand_side(trial_residual_, trial_increment_);
       matrix_.solve(trial_increment_);
@@ -314,6 +343,7 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
       scale *= std::isfinite(ratio) ? std::clamp(std::cbrt(0.75 / ratio), 0.25, 0.5) : 0.25;
       if (scale < 1.0 / 1024.0) return false;
     }
+    if (factorisations == 1 && !chord) first_trial_accepted_ = accepted && scale == 1.0;
     if (accepted) {
       state.position.swap(trial.position);
       state.orientation.swap(trial.orientation);
@@ -323,7 +353,7 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
       // matrix of the last iterate is assembled and factorised only if the contact solve asks for it.
       if (scale == 1.0 && simplified < settings_.newton_tolerance && simplified <= 0.5 * norm) {
         stats.increment = simplified;
-        if (factorisations == 1) {
+        if (speculated) {
           pending_ = true;  // its matrix is in trial_matrix_
         } else {
           keep_last_iterate(start, state, dt, field, loads);
@@ -344,7 +374,7 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
     }
     // A fresh Newton matrix at the current state.
     if (factorisations >= settings_.max_iterations) return false;
-    if (factorisations == 1 && accepted && scale == 1.0) {
+    if (speculated && accepted) {
       std::swap(matrix_, trial_matrix_);
     } else {
       assemble_into(start, state, dt, &field, loads, false, residual_, &matrix_);

@@ -107,6 +107,7 @@ class BackwardEulerStepper {
   // assembles the matrix of the last iterate into trial_matrix_ and factorises it.
   mutable BlockTridiagonal matrix_, trial_matrix_;
   mutable bool pending_ = false, pending_assembly_ = false;
+  bool first_trial_accepted_ = true;  // whether the last Newton solve's first full step passed the test
   const RodState* last_start_ = nullptr;
   double last_dt_ = 0.0;
   StepLoads last_loads_;

@@ -4,29 +4,39 @@
 
 namespace mcrsim {
 
+namespace {
+
+// Elimination step K of a 6x6 LU with partial pivoting; the loop bounds are constants, so each step unrolls.
+template <int K>
+bool eliminate(Matrix6d& lu, int* perm, double tiny) {
+  int p = K;
+  for (int i = K + 1; i < 6; ++i) {
+    if (std::abs(lu(i, K)) > std::abs(lu(p, K))) p = i;
+  }
+  if (!(std::abs(lu(p, K)) > tiny)) return false;
+  if (p != K) {
+    lu.row(p).swap(lu.row(K));
+    std::swap(perm[p], perm[K]);
+  }
+  const double inv = 1.0 / lu(K, K);
+  for (int i = K + 1; i < 6; ++i) {
+    const double f = lu(i, K) * inv;
+    lu(i, K) = f;
+    for (int j = K + 1; j < 6; ++j) lu(i, j) -= f * lu(K, j);
+  }
+  return true;
+}
+
+}  // namespace
+
 bool Lu6::compute(const Matrix6d& a) {
   lu_ = a;
   const double scale = a.cwiseAbs().maxCoeff();
   if (!(scale > 0.0) || !std::isfinite(scale)) return false;
   for (int i = 0; i < 6; ++i) perm_[i] = i;
-  for (int k = 0; k < 6; ++k) {
-    int p = k;
-    for (int i = k + 1; i < 6; ++i) {
-      if (std::abs(lu_(i, k)) > std::abs(lu_(p, k))) p = i;
-    }
-    if (!(std::abs(lu_(p, k)) > 1e-14 * scale)) return false;
-    if (p != k) {
-      lu_.row(p).swap(lu_.row(k));
-      std::swap(perm_[p], perm_[k]);
-    }
-    const double inv = 1.0 / lu_(k, k);
-    for (int i = k + 1; i < 6; ++i) {
-      const double f = lu_(i, k) * inv;
-      lu_(i, k) = f;
-      for (int j = k + 1; j < 6; ++j) lu_(i, j) -= f * lu_(k, j);
-    }
-  }
-  return true;
+  const double tiny = 1e-14 * scale;
+  return eliminate<0>(lu_, perm_, tiny) && eliminate<1>(lu_, perm_, tiny) && eliminate<2>(lu_, perm_, tiny) &&
+         eliminate<3>(lu_, perm_, tiny) && eliminate<4>(lu_, perm_, tiny) && eliminate<5>(lu_, perm_, tiny);
 }
 
 void Lu6::solve_in_place(Matrix6d& b) const {

@@ -10,15 +10,6 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using so3::hat;
 
-namespace {
-
-// psi = log(qa^* qb) and the coefficients of its inverse Jacobians, from the relative quaternion: cot(theta/2)
-// and sin(theta/2) are its own components, so no further trigonometric function is evaluated.
-struct RelativeRotation {
-  Vector3d psi;
-  so3::LogJacobianCoefficients coef;
-};
-
 RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Quaterniond& qb) {
   Eigen::Quaterniond q = qa.conjugate() * qb;
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // shortest rotation
@@ -39,6 +30,8 @@ RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Qu
   out.coef.dc_over_theta = dc / theta;
   return out;
 }
+
+namespace {
 
 // m.block(r, c) += a, for the four blocks of an element at once.
 template <int R, int C>

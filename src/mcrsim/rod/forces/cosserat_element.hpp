@@ -9,10 +9,20 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "mcrsim/core/so3.hpp"
 #include "mcrsim/rod/block_tridiagonal.hpp"
 #include "mcrsim/rod/instrument.hpp"
 
 namespace mcrsim {
+
+// psi = log(qa^* qb) (bit for bit so3::log) and the coefficients of the inverse Jacobians of the logarithm,
+// J_r^{-1}(psi) = I + hat(psi)/2 + c hat(psi)^2: cot(theta/2) and sin(theta/2) are components of the relative
+// quaternion, so one atan2 is the only transcendental function evaluated.
+struct RelativeRotation {
+  Eigen::Vector3d psi;
+  so3::LogJacobianCoefficients coef;
+};
+RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Quaterniond& qb);
 
 struct ElementForces {
   double energy = 0.0;
