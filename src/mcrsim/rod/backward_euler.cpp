@@ -188,14 +188,8 @@ __attribute__((flatten)) void BackwardEulerStepper::assemble_into(const RodState
   for (std::size_t i = 0; i < ufirst; ++i) velocity_[i].setZero();
   for (std::size_t i = ufirst; i < un; ++i) {
     const Vector3d v = (trial.position[i] - start.position[i]) / h;
-    // With the matrix, psi and the coefficient of J_r^{-1}(psi) come from the relative quaternion together
-    // (one atan2); psi is the same as so3::log's.
-    RelativeRotation relative{Vector3d::Zero(), {0.0, 0.0}};
-    if (with_matrix) {
-      relative = relative_rotation(start.orientation[i], trial.orientation[i]);
-    } else {
-      relative.psi = so3::log(start.orientation[i].conjugate() * trial.orientation[i]);
-    }
+    // psi = log(q_n^* q) and the coefficient of J_r^{-1}(psi) from the relative quaternion together.
+    const RelativeRotation relative = relative_rotation(start.orientation[i], trial.orientation[i], with_matrix);
     const Vector3d& psi = relative.psi;
     const Vector3d w = psi / h;
     velocity_[i].head<3>() = v;

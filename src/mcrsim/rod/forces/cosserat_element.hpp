@@ -22,7 +22,8 @@ struct RelativeRotation {
   Eigen::Vector3d psi;
   so3::LogJacobianCoefficients coef;
 };
-RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Quaterniond& qb);
+// Without `coefficients`, only psi is computed (coef is left zero).
+RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Quaterniond& qb, bool coefficients = true);
 
 struct ElementForces {
   double energy = 0.0;
