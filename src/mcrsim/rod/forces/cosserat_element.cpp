@@ -103,7 +103,7 @@ __attribute__((flatten)) double add_cosserat_element(const Vector3d& xa, const E
   // 3. Tangent of the bending part: D = d(J^{-T} K psi / L)/d psi, then the chain rule through
   //    d psi / d delta_b = J_r^{-1}, d psi / d delta_a = -J_l^{-1}. Note J_r^{-T} = J_l^{-1}.
   const Matrix3d h = hat(psi);
-  const Matrix3d h2 = h * h;
+  const Matrix3d h2 = psi * psi.transpose() - psi.squaredNorm() * Matrix3d::Identity();  // hat(psi)^2
   const Matrix3d Jr_inv = Matrix3d::Identity() + 0.5 * h + coef.c * h2;
   const Matrix3d Jl_inv = Matrix3d::Identity() - 0.5 * h + coef.c * h2;
   const auto KlM = Kl.asDiagonal();
@@ -164,8 +164,11 @@ __attribute__((flatten)) double add_cosserat_element(const Vector3d& xa, const E
   // rows delta_a / delta_b against x_a / x_b; 0.5 nh R^T = -(0.5 R nh)^T
   add_all<3, 0>(f, nh_Ra - x_aT, x_aT - nh_Ra, nh_Rb - x_bT, x_bT - nh_Rb);
   // rows delta against delta
-  add_all<3, 3>(f, Dl * Jl_inv + aa + 0.5 * L * nh * hat(wa), ab - Dl * Jr_inv, abT - Dr * Jl_inv,
-                Dr * Jr_inv + bb + 0.5 * L * nh * hat(wb));
+  // hat(n) hat(w) = w n^T - (n . w) I
+  const Matrix3d nh_wa = wa * n.transpose() - n.dot(wa) * Matrix3d::Identity();
+  const Matrix3d nh_wb = wb * n.transpose() - n.dot(wb) * Matrix3d::Identity();
+  add_all<3, 3>(f, Dl * Jl_inv + aa + 0.5 * L * nh_wa, ab - Dl * Jr_inv, abT - Dr * Jl_inv,
+                Dr * Jr_inv + bb + 0.5 * L * nh_wb);
   return energy;
 }
 
