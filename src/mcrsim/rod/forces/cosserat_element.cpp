@@ -12,21 +12,31 @@ using so3::hat;
 
 namespace {
 
-// psi = log(qa^* qb) and the coefficients of its inverse Jacobians, from the relative quaternion: cot(theta/2)
-// and sin(theta/2) are its own components, so no further trigonometric function is evaluated.
-struct RelativeRotation {
-  Vector3d psi;
-  so3::LogJacobianCoefficients coef;
-};
+// atan2(s, w) for s, w >= 0. Below s/w = 0.05 (relative rotations under 0.1 rad: most elements and most
+// per-step node rotations) the arctangent's series to x^15, accurate to rounding there (the first omitted term is
+// below 1e-22 of the sum), instead of a libm call.
+double half_angle(double s, double w) {
+  if (s < 0.05 * w) {
+    const double x = s / w;
+    const double x2 = x * x;
+    return x * (1.0 - x2 * (1.0 / 3.0 - x2 * (1.0 / 5.0 - x2 * (1.0 / 7.0 - x2 * (1.0 / 9.0 - x2 * (1.0 / 11.0 -
+                x2 * (1.0 / 13.0 - x2 / 15.0)))))));
+  }
+  return std::atan2(s, w);
+}
 
-RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Quaterniond& qb) {
+}  // namespace
+
+RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Quaterniond& qb, bool coefficients) {
   Eigen::Quaterniond q = qa.conjugate() * qb;
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // shortest rotation
   const Vector3d u = q.vec();
   const double s = u.norm();  // |q| sin(theta/2)
-  const double theta = 2.0 * std::atan2(s, q.w());
+  const double theta = 2.0 * half_angle(s, q.w());
   RelativeRotation out;
   out.psi = (s < 1e-8 ? 2.0 / q.w() : theta / s) * u;  // as so3::log
+  out.coef = {0.0, 0.0};
+  if (!coefficients) return out;
   if (theta < 0.05) {
     out.coef = so3::log_jacobian_coefficients(theta);
     return out;
@@ -39,6 +49,8 @@ RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Qu
   out.coef.dc_over_theta = dc / theta;
   return out;
 }
+
+namespace {
 
 // m.block(r, c) += a, for the four blocks of an element at once.
 template <int R, int C>
@@ -91,7 +103,7 @@ __attribute__((flatten)) double add_cosserat_element(const Vector3d& xa, const E
   // 3. Tangent of the bending part: D = d(J^{-T} K psi / L)/d psi, then the chain rule through
   //    d psi / d delta_b = J_r^{-1}, d psi / d delta_a = -J_l^{-1}. Note J_r^{-T} = J_l^{-1}.
   const Matrix3d h = hat(psi);
-  const Matrix3d h2 = h * h;
+  const Matrix3d h2 = psi * psi.transpose() - psi.squaredNorm() * Matrix3d::Identity();  // hat(psi)^2
   const Matrix3d Jr_inv = Matrix3d::Identity() + 0.5 * h + coef.c * h2;
   const Matrix3d Jl_inv = Matrix3d::Identity() - 0.5 * h + coef.c * h2;
   const auto KlM = Kl.asDiagonal();
@@ -152,8 +164,11 @@ __attribute__((flatten)) double add_cosserat_element(const Vector3d& xa, const E
   // rows delta_a / delta_b against x_a / x_b; 0.5 nh R^T = -(0.5 R nh)^T
   add_all<3, 0>(f, nh_Ra - x_aT, x_aT - nh_Ra, nh_Rb - x_bT, x_bT - nh_Rb);
   // rows delta against delta
-  add_all<3, 3>(f, Dl * Jl_inv + aa + 0.5 * L * nh * hat(wa), ab - Dl * Jr_inv, abT - Dr * Jl_inv,
-                Dr * Jr_inv + bb + 0.5 * L * nh * hat(wb));
+  // hat(n) hat(w) = w n^T - (n . w) I
+  const Matrix3d nh_wa = wa * n.transpose() - n.dot(wa) * Matrix3d::Identity();
+  const Matrix3d nh_wb = wb * n.transpose() - n.dot(wb) * Matrix3d::Identity();
+  add_all<3, 3>(f, Dl * Jl_inv + aa + 0.5 * L * nh_wa, ab - Dl * Jr_inv, abT - Dr * Jl_inv,
+                Dr * Jr_inv + bb + 0.5 * L * nh_wb);
   return energy;
 }
 
