@@ -181,7 +181,7 @@ environment:
   const Scene scene = parse_scene(YamlReader::from_string(scene_text, "torus.yaml"), ".");
   const double speed = 0.05;  // m/s, 0.5 mm per step
   // Insertion speed comes from the inputs; build them with a speed column.
-  const auto inputs_path = std::filesystem::temp_directory_path() / "torus_inputs.csv";
+  const auto inputs_path = test::temp_file("torus_inputs.csv");
   std::ofstream(inputs_path) << "t,bx,by,bz,insertion_speed\n0,0,0,0," << speed << "\n";
   Simulation run(scene, InputSchedule::load(inputs_path));
   const double rod_radius = 0.5e-3;

@@ -21,7 +21,7 @@ namespace {
 using Eigen::Vector3d;
 
 std::filesystem::path write_inputs(const std::string& name, const std::string& rows) {
-  const auto path = std::filesystem::temp_directory_path() / (name + ".csv");
+  const auto path = test::temp_file(name + ".csv");
   std::ofstream(path) << "t,bx,by,bz,insertion_speed\n" << rows;
   return path;
 }
