@@ -159,8 +159,7 @@ void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, double paramete
   reached.clear();
   for (const int t : nearby) {
     if (triangle_boxes_[static_cast<std::size_t>(t)].squared_distance(p) > reach * reach) continue;
-    const TriangleCorners& k = corners_[static_cast<std::size_t>(t)];
-    const TrianglePoint tp = closest_point_on_triangle(p, k.a, k.b, k.c);
+    const TrianglePoint tp = closest_point_on_triangle(p, vertex(t, 0), vertex(t, 1), vertex(t, 2));
     const double d = (p - tp.point).norm();
     if (d <= reach) reached.push_back({t, d, tp});
   }

@@ -3,6 +3,7 @@
 // instrument moves in: closest points with the side known, and rod-capsule contact candidates.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <limits>
 #include <span>
 #include <vector>
@@ -81,8 +82,8 @@ class CollisionMesh {
   const AabbTree& tree() const { return tree_; }
   const Aabb& bounds() const { return bounds_; }
   const Eigen::Vector3d& face_normal(int triangle) const { return face_normals_[static_cast<std::size_t>(triangle)]; }
-  Eigen::Vector3d vertex(int triangle, int corner) const {
-    return mesh_.vertices[static_cast<std::size_t>(mesh_.triangles[static_cast<std::size_t>(triangle)][corner])];
+  const Eigen::Vector3d& vertex(int triangle, int corner) const {
+    return corners_[static_cast<std::size_t>(triangle)][static_cast<std::size_t>(corner)];
   }
   // Pseudo-normal of a triangle's feature (face normal, edge or vertex pseudo-normal).
   Eigen::Vector3d pseudo_normal(int triangle, MeshFeature feature, int feature_index) const;
@@ -113,10 +114,7 @@ class CollisionMesh {
   AabbTree tree_;
   Aabb bounds_;
   std::vector<Aabb> triangle_boxes_;
-  struct TriangleCorners {
-    Eigen::Vector3d a, b, c;
-  };
-  std::vector<TriangleCorners> corners_;  // each triangle's corners, together: the probes' inner loop reads them
+  std::vector<std::array<Eigen::Vector3d, 3>> corners_;  // each triangle's corners, together (the probes read them)
   std::vector<Eigen::Vector3d> face_normals_;
   std::vector<Eigen::Vector3d> vertex_normals_;  // angle-weighted
   std::vector<Eigen::Vector3d> edge_normals_;    // sum of the adjacent face normals, normalised

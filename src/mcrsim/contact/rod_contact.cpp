@@ -48,13 +48,9 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
   std::vector<bool> prescribed(static_cast<std::size_t>(n), false);
   for (const PrescribedNode& p : loads.prescribed) prescribed[static_cast<std::size_t>(p.node)] = true;
 
-  // 1. Detection on the free motion, from the first segment that can move (the prescribed nodes are the
-  // proximal ones, outside the entry).
-  int movable = 0;
-  while (movable + 1 < n && prescribed[static_cast<std::size_t>(movable)] && prescribed[static_cast<std::size_t>(movable + 1)])
-    ++movable;
-  // A further pass re-probes only the segments that met a wall in the first pass or have since moved by half
-  // the alarm distance: any other is still farther than that from every wall.
+  // 1. Detection on the free motion, on the segments that can move (not both nodes prescribed: the part still
+  // outside the entry is not probed). A further pass re-probes only the segments that met a wall in the first
+  // pass or have since moved by half the alarm distance: any other is still farther than that from every wall.
   if (first_pass) {
     first_positions_ = state.position;
     near_wall_.assign(static_cast<std::size_t>(n), 0);
@@ -62,8 +58,9 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
   const double settled = 0.5 * (settings_.alarm_distance + settings_.distance);
   segments_.clear();
   probed_.clear();
-  for (int e = movable; e + 1 < n; ++e) {
+  for (int e = 0; e + 1 < n; ++e) {
     const auto u = static_cast<std::size_t>(e);
+    if (prescribed[u] && prescribed[u + 1]) continue;
     if (!first_pass && !near_wall_[u] && (state.position[u] - first_positions_[u]).norm() < settled &&
         (state.position[u + 1] - first_positions_[u + 1]).norm() < settled)
       continue;
@@ -81,14 +78,13 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
   }
 
   // Keep per segment the closest candidate of each distinct wall direction (a channel's floor and ceiling are
-  // two), and only candidates of segments that can move, beyond the entry port.
+  // two), and on a segment from a prescribed node only candidates beyond the entry port.
   std::vector<const ContactCandidate*> kept;
   {
     std::vector<const ContactCandidate*> sorted;
     for (const ContactCandidate& c : candidates_) {
       const bool fixed_a = prescribed[static_cast<std::size_t>(c.segment)];
       const bool fixed_b = prescribed[static_cast<std::size_t>(c.segment + 1)];
-      if (fixed_a && fixed_b) continue;
       if ((fixed_a || fixed_b) && (c.axis_point - settings_.port).dot(settings_.port_axis) < 0.0) continue;
       // An axis point behind a wall is inside a solid, and behind every face of it within reach: the post's
       // side it just crossed, but also the post's top and bottom caps a channel height away (one of them
