@@ -11,9 +11,9 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <numbers>
 #include <string>
 
+#include "../tests/sim/shared_mesh_runs.hpp"
 #include "mcrsim/core/yaml_reader.hpp"
 #include "mcrsim/scene/scene.hpp"
 #include "mcrsim/sim/run.hpp"
@@ -83,13 +83,8 @@ BENCHMARK(BM_StepCarotidSiphon)->Unit(benchmark::kMicrosecond)->Iterations(400);
 void BM_StepSharedAorta(benchmark::State& state) {
   const auto mesh = shared_meshes() / "J2-Naviworks.stl";
   if (!std::filesystem::exists(mesh)) return state.SkipWithError(("needs " + mesh.string() + " (../shared is absent)").c_str());
-  const auto sim = warmed_text("shared_aorta", R"(
-instrument:
-  preset: aa_medium
-  base: {position: [-0.075, -0.001, -0.020], orientation: [0, -0.3826834323650898, 0, 0.9238795325112867]}
-  insertion: 0.02
-environment:
-  - {mesh: )" + mesh.string() + ", scale: 0.001, flip_normals: true}\n", "0,0,0,0,0.01\n", 0.0);
+  const auto sim = warmed_text("shared_aorta", mcrsim::test::shared_aorta_scene(mesh.string(), "aa_medium"),
+                               mcrsim::test::shared_aorta_inputs(), 0.0);
   time_steps(state, sim.get());
 }
 BENCHMARK(BM_StepSharedAorta)->Unit(benchmark::kMicrosecond)->Iterations(1500);
@@ -100,22 +95,8 @@ BENCHMARK(BM_StepSharedAorta)->Unit(benchmark::kMicrosecond)->Iterations(1500);
 void BM_StepSharedPlanarPhantom(benchmark::State& state) {
   const auto mesh = shared_meshes() / "flat_model_circles.stl";
   if (!std::filesystem::exists(mesh)) return state.SkipWithError(("needs " + mesh.string() + " (../shared is absent)").c_str());
-  std::string rows;
-  for (int k = 0; k <= 300; ++k) {
-    const double t = 0.1 * k;
-    const double angle = (60.0 * std::numbers::pi / 180.0) * std::sin(2.0 * std::numbers::pi * 0.1 * t);
-    rows += std::to_string(t) + "," + std::to_string(0.02 * std::cos(angle)) + "," +
-            std::to_string(0.02 * std::sin(angle)) + ",0,0.004\n";
-  }
-  const auto sim = warmed_text("shared_planar", R"(
-instrument:
-  preset: validation
-  base: {position: [-0.040, 0.010, 0.0], orientation: [0, 0, 0, 1]}
-  insertion: 0.02
-environment:
-  - {anatomy: planar_calibration}
-  - {mesh: )" + mesh.string() + ", scale: 0.001, pose: {position: [0, 0, -0.002], orientation: [0, 0, 0, 1]}}\n",
-                               rows, 0.0);
+  const auto sim = warmed_text("shared_planar", mcrsim::test::shared_planar_scene(mesh.string()),
+                               mcrsim::test::shared_planar_inputs(), 0.0);
   time_steps(state, sim.get());
 }
 BENCHMARK(BM_StepSharedPlanarPhantom)->Unit(benchmark::kMicrosecond)->Iterations(1500);

@@ -4,10 +4,10 @@
 
 #include <cmath>
 #include <filesystem>
-#include <numbers>
 #include <string>
 
 #include "contact_scenes.hpp"
+#include "shared_mesh_runs.hpp"
 #include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/contact/collision_mesh.hpp"
 #include "mcrsim/contact/mesh_io.hpp"
@@ -127,16 +127,9 @@ class SharedAorta : public testing::TestWithParam<std::string> {};
 TEST_P(SharedAorta, ThirtySecondInsertionStaysInTheLumen) {
   const std::string mesh = test::shared_data_dir() + "/meshes/J2-Naviworks.stl";
   if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "needs " << mesh << " (../shared is absent)";
-  // Entry of the reference simulator's example: (-75, -1, -20) mm heading (0.707, 0, 0.707); 2 cm inserted
-  // (straight) at the start, then 1 cm/s; the preset's numerics (0.6 nodes/cm proximal, 6 distal nodes, mu 0.02).
-  const Scene scene = scene_from(R"(
-instrument:
-  preset: )" + GetParam() + R"(
-  base: {position: [-0.075, -0.001, -0.020], orientation: [0, -0.3826834323650898, 0, 0.9238795325112867]}
-  insertion: 0.02
-environment:
-  - {mesh: )" + mesh + ", scale: 0.001, flip_normals: true}\n");
-  Simulation sim(scene, InputSchedule::load(write_inputs("aorta", "0,0,0,0,0.01\n")));
+  // The preset's numerics (0.6 nodes/cm proximal, 6 distal nodes, mu 0.02).
+  const Scene scene = scene_from(test::shared_aorta_scene(mesh, GetParam()));
+  Simulation sim(scene, InputSchedule::load(write_inputs("aorta", test::shared_aorta_inputs())));
   MeshPlacement placement;
   placement.scale = 0.001;
   placement.flip_normals = true;
@@ -165,22 +158,8 @@ INSTANTIATE_TEST_SUITE_P(TableOne, SharedAorta, testing::Values("aa_short", "aa_
 TEST(ContactScenarios, ThirtySecondSteeredRunInTheSharedPlanarPhantom) {
   const std::string mesh = test::shared_data_dir() + "/meshes/flat_model_circles.stl";
   if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "needs " << mesh << " (../shared is absent)";
-  std::string rows;
-  for (int k = 0; k <= 300; ++k) {
-    const double t = 0.1 * k;
-    const double angle = (60.0 * std::numbers::pi / 180.0) * std::sin(2.0 * std::numbers::pi * 0.1 * t);
-    rows += std::to_string(t) + "," + std::to_string(0.02 * std::cos(angle)) + "," + std::to_string(0.02 * std::sin(angle)) +
-            ",0,0.004\n";
-  }
-  const Scene scene = scene_from(R"(
-instrument:
-  preset: validation
-  base: {position: [-0.040, 0.010, 0.0], orientation: [0, 0, 0, 1]}
-  insertion: 0.02
-environment:
-  - {anatomy: planar_calibration}
-  - {mesh: )" + mesh + ", scale: 0.001, pose: {position: [0, 0, -0.002], orientation: [0, 0, 0, 1]}}\n");
-  Simulation sim(scene, InputSchedule::load(write_inputs("planar_shared", rows)));
+  const Scene scene = scene_from(test::shared_planar_scene(mesh));
+  Simulation sim(scene, InputSchedule::load(write_inputs("planar_shared", test::shared_planar_inputs())));
   MeshPlacement placement;
   placement.scale = 0.001;
   placement.position = Vector3d(0, 0, -0.002);
