@@ -6,6 +6,8 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "mcrsim/core/kernel.hpp"
+
 namespace mcrsim {
 namespace {
 
@@ -148,7 +150,7 @@ ClosestPoint CollisionMesh::closest_point(const Eigen::Vector3d& p, double max_d
   return result;
 }
 
-void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, double parameter, double radius,
+MCRSIM_KERNEL void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, double parameter, double radius,
                           const ProximityOptions& options, std::span<const int> nearby, std::vector<Reached>& reached,
                           std::vector<ContactCandidate>& out) const {
   const double front = radius + options.alarm_distance;
@@ -214,8 +216,8 @@ void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, double paramete
             [](const ContactCandidate& a, const ContactCandidate& b) { return a.triangle < b.triangle; });
 }
 
-void CollisionMesh::proximity(std::span<const RodSegment> segments, const ProximityOptions& options,
-                              std::vector<ContactCandidate>& out) const {
+MCRSIM_KERNEL void CollisionMesh::proximity(std::span<const RodSegment> segments, const ProximityOptions& options,
+                                            std::vector<ContactCandidate>& out) const {
   out.clear();
   const double spacing = options.max_sample_spacing > 0.0 ? options.max_sample_spacing
                                                           : std::numeric_limits<double>::infinity();

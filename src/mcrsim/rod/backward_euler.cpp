@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "mcrsim/core/error.hpp"
+#include "mcrsim/core/kernel.hpp"
 #include "mcrsim/core/so3.hpp"
 #include "mcrsim/rod/forces/cosserat_element.hpp"
 #include "mcrsim/rod/forces/magnetic_dipole.hpp"
@@ -38,7 +39,7 @@ Quaterniond exp_update(const Vector3d& v) {
 // where they are). To first order this is the plain update x += dx, so the Newton direction and the solution
 // are unchanged; but a node chain that swings through a large angle keeps its element lengths instead of
 // stretching along the tangent lines, the nonlinearity that otherwise forces damped steps.
-__attribute__((flatten)) void retract(RodState& s, const std::vector<Vector6d>& increment, double scale, const std::vector<char>& prescribed,
+MCRSIM_KERNEL void retract(RodState& s, const std::vector<Vector6d>& increment, double scale, const std::vector<char>& prescribed,
              bool follow_chords) {
   const std::size_t n = s.position.size();
   if (!follow_chords) {
@@ -149,7 +150,7 @@ void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial
   assemble_into(start, trial, dt, &field, loads, store_damping, residual, &matrix);
 }
 
-__attribute__((flatten)) void BackwardEulerStepper::assemble_into(const RodState& start, const RodState& trial, double dt,
+MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, const RodState& trial, double dt,
                                          const MagneticField* field, const StepLoads& loads, bool store_damping,
                                          std::vector<Vector6d>& residual, BlockTridiagonal* matrix_or_null) const {
   const int n = rod_.nodes();
@@ -160,8 +161,8 @@ __attribute__((flatten)) void BackwardEulerStepper::assemble_into(const RodState
   const auto ufirst = static_cast<std::size_t>(first);
   const bool with_matrix = matrix_or_null != nullptr;
   if (with_matrix) {
-    matrix_or_null->set_zero();
     matrix_or_null->set_first(first);
+    matrix_or_null->set_zero();
   }
   BlockTridiagonal& matrix = with_matrix ? *matrix_or_null : damping_;  // only dereferenced when with_matrix
 
@@ -170,7 +171,10 @@ __attribute__((flatten)) void BackwardEulerStepper::assemble_into(const RodState
   // step. It is positive semi-definite (it never feeds energy in, even where the geometric stiffness is
   // indefinite), its derivative is exact, and it vanishes for rigid motions.
   const bool damping = store_damping && settings_.rayleigh_stiffness > 0.0;
-  if (damping) damping_.set_zero();
+  if (damping) {
+    damping_.set_first(first);
+    damping_.set_zero();
+  }
   for (int e = first; e + 1 < n; ++e) {
     const auto a = static_cast<std::size_t>(e);
     const ElementBlocks full{&matrix.diag(e), &matrix.upper(e), &matrix.lower(e + 1), &matrix.diag(e + 1)};

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "mcrsim/core/kernel.hpp"
+
 namespace mcrsim {
 
 namespace {
@@ -61,28 +63,32 @@ void BlockTridiagonal::resize(int nodes) {
   pivots_.resize(n);
   inverse_.resize(n);
   coupling_.resize(n);
+  first_ = 0;
   set_zero();
 }
 
 void BlockTridiagonal::set_zero() {
-  for (std::size_t i = 0; i < diag_.size(); ++i) {
+  for (std::size_t i = static_cast<std::size_t>(first_); i < diag_.size(); ++i) {
     diag_[i].setZero();
     lower_[i].setZero();
     upper_[i].setZero();
   }
 }
 
-__attribute__((flatten)) void BlockTridiagonal::multiply(const std::vector<Vector6d>& x, std::vector<Vector6d>& y) const {
+MCRSIM_KERNEL void BlockTridiagonal::multiply(const std::vector<Vector6d>& x, std::vector<Vector6d>& y) const {
   const std::size_t n = diag_.size();
+  const auto first = static_cast<std::size_t>(first_);
   y.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < first; ++i) y[i].setZero();
+  for (std::size_t i = first; i < n; ++i) {
     y[i] = diag_[i] * x[i];
-    if (i > 0) y[i] += lower_[i] * x[i - 1];
+    if (i > first) y[i] += lower_[i] * x[i - 1];
     if (i + 1 < n) y[i] += upper_[i] * x[i + 1];
   }
 }
 
 void BlockTridiagonal::fix_node(int node) {
+  if (node < first_) return;
   const auto i = static_cast<std::size_t>(node);
   diag_[i].setIdentity();
   lower_[i].setZero();
@@ -91,7 +97,7 @@ void BlockTridiagonal::fix_node(int node) {
   if (i + 1 < diag_.size()) lower_[i + 1].setZero();
 }
 
-__attribute__((flatten)) bool BlockTridiagonal::factor() {
+MCRSIM_KERNEL bool BlockTridiagonal::factor() {
   const std::size_t n = diag_.size();
   const auto first = static_cast<std::size_t>(first_);
   Matrix6d pivot;
@@ -106,7 +112,7 @@ __attribute__((flatten)) bool BlockTridiagonal::factor() {
   return true;
 }
 
-__attribute__((flatten)) void BlockTridiagonal::solve(std::vector<Vector6d>& b) const {
+MCRSIM_KERNEL void BlockTridiagonal::solve(std::vector<Vector6d>& b) const {
   const std::size_t n = diag_.size();
   const auto first = static_cast<std::size_t>(first_);
   for (std::size_t i = 0; i < first; ++i) b[i].setZero();

@@ -39,7 +39,7 @@ class Lu6 {
 
 class BlockTridiagonal {
  public:
-  void resize(int nodes);
+  void resize(int nodes);  // all blocks zero, first() = 0
   void set_zero();
   int size() const { return static_cast<int>(diag_.size()); }
 
@@ -55,8 +55,9 @@ class BlockTridiagonal {
   // Makes node i a Dirichlet node: identity row, zero coupling column.
   void fix_node(int i);
 
-  // Nodes below `first` are left out of factor() and solve() (their unknowns are zero): the rod's leading
-  // prescribed nodes, e.g. the part of the instrument still outside the body.
+  // Nodes below `first` are left out (their unknowns are zero): the rod's leading prescribed nodes, e.g. the part
+  // of the instrument still outside the body. Their rows are neither zeroed, fixed, factorised nor solved, and
+  // multiply() gives zero there and reads x only from `first` on.
   void set_first(int first) { first_ = first; }
   int first() const { return first_; }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "mcrsim/core/kernel.hpp"
 #include "mcrsim/core/so3.hpp"
 
 namespace mcrsim {
@@ -64,7 +65,7 @@ void add_all(const ElementBlocks& b, const Matrix3d& aa, const Matrix3d& ab, con
 }  // namespace
 
 // Flattened: the small fixed-size Eigen kernels are inlined into one body (the same operations, in the same order).
-__attribute__((flatten)) double add_cosserat_element(const Vector3d& xa, const Eigen::Quaternion<double>& qa, const Vector3d& xb,
+MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quaternion<double>& qa, const Vector3d& xb,
                             const Eigen::Quaternion<double>& qb, const ElementProperties& element, Vector6d& ga,
                             Vector6d& gb, const ElementBlocks* full, const ElementBlocks* material) {
   const double L = element.rest_length;

@@ -1,0 +1,18 @@
+#pragma once
+// MCRSIM_KERNEL marks the few hot routines built from small fixed-size Eigen products (the rod element and its
+// tangent, the block-tridiagonal factorisation and solves, the proximity probes, the friction sweeps).
+//
+// - flatten: the Eigen kernels they call are inlined into one body.
+// - On x86-64 with GCC, each is also compiled twice, for x86-64-v3 (AVX2, FMA) and for the baseline, and the
+//   loader picks the clone the processor supports (GNU ifunc). The build stays portable, while machines from
+//   the last decade get the wider vectors.
+//
+// A machine always runs the same clone, so its outputs stay bit-identical from run to run. Two machines with
+// different processors may differ in the last bits: FMA rounds a product and a sum once instead of twice.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define MCRSIM_KERNEL __attribute__((flatten, target_clones("arch=x86-64-v3", "default")))
+#elif defined(__GNUC__)
+#define MCRSIM_KERNEL __attribute__((flatten))
+#else
+#define MCRSIM_KERNEL
+#endif
