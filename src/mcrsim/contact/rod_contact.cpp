@@ -154,11 +154,15 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     if (!prescribed[b]) rhs[b] += jacobians[c].block_b.transpose() * lambda;
   };
   Eigen::MatrixXd delassus(static_cast<Eigen::Index>(3 * k), static_cast<Eigen::Index>(3 * k));
+  // The responses are read at the contacts' nodes only, from the first contact's element on: each solve sweeps
+  // from its own contact forward and back to there.
+  int needed = jacobians[0].node_a;
+  for (const ContactJacobian& j : jacobians) needed = std::min(needed, j.node_a);
   for (std::size_t c = 0; c < k; ++c) {
     for (int j = 0; j < 3; ++j) {
-      for (auto& r : rhs) r.setZero();
+      for (std::size_t i = static_cast<std::size_t>(needed); i < rhs.size(); ++i) rhs[i].setZero();
       spread(c, Vector3d::Unit(j));
-      matrix.solve(rhs);  // generalised displacement of every node per unit contact force
+      matrix.solve_from(rhs, needed, jacobians[c].node_a);  // displacement per unit contact force
       for (std::size_t d = 0; d < k; ++d) {
         const Vector3d response = jacobians[d].block_a * rhs[static_cast<std::size_t>(jacobians[d].node_a)] +
                                   jacobians[d].block_b * rhs[static_cast<std::size_t>(jacobians[d].node_b)];

@@ -1,5 +1,6 @@
 #include "mcrsim/rod/block_tridiagonal.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "mcrsim/core/kernel.hpp"
@@ -113,16 +114,24 @@ MCRSIM_KERNEL bool BlockTridiagonal::factor() {
 }
 
 MCRSIM_KERNEL void BlockTridiagonal::solve(std::vector<Vector6d>& b) const {
-  const std::size_t n = diag_.size();
   const auto first = static_cast<std::size_t>(first_);
   for (std::size_t i = 0; i < first; ++i) b[i].setZero();
+  solve_from(b, first_, first_);
+}
+
+MCRSIM_KERNEL void BlockTridiagonal::solve_from(std::vector<Vector6d>& b, int needed, int nonzero) const {
+  const std::size_t n = diag_.size();
+  const auto low = static_cast<std::size_t>(std::max(needed, first_));
+  const auto start = std::max(low, static_cast<std::size_t>(nonzero));
+  // Below `start` the right-hand side is zero, and so is the forward sweep's result: it starts at `start` as if
+  // that row had no lower coupling.
   Vector6d rhs;
-  for (std::size_t i = first; i < n; ++i) {
+  for (std::size_t i = start; i < n; ++i) {
     rhs = b[i];
-    if (i > first) rhs.noalias() -= lower_[i] * b[i - 1];
+    if (i > start) rhs.noalias() -= lower_[i] * b[i - 1];
     b[i].noalias() = inverse_[i] * rhs;
   }
-  for (std::size_t i = n - 1; i-- > first;) b[i].noalias() -= coupling_[i] * b[i + 1];
+  for (std::size_t i = n - 1; i-- > low;) b[i].noalias() -= coupling_[i] * b[i + 1];
 }
 
 }  // namespace mcrsim

@@ -65,6 +65,11 @@ class BlockTridiagonal {
   bool factor();
   // Solves A x = b in place (after factor()).
   void solve(std::vector<Vector6d>& b) const;
+  // The same solve when only the solution from node `needed` on is wanted and the right-hand side is zero below
+  // node `nonzero` (>= needed): the forward sweep starts at `nonzero`, the backward sweep stops at `needed`.
+  // The entries from `needed` on are exactly those of solve(); b must be zero from `needed` to `nonzero`, and
+  // the entries below `needed` are left as they are.
+  void solve_from(std::vector<Vector6d>& b, int needed, int nonzero) const;
 
  private:
   std::vector<Matrix6d> diag_, lower_, upper_;
