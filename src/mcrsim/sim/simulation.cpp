@@ -21,6 +21,9 @@ constexpr int kContactPasses = 3;
 constexpr double kMaxCorrection = 2e-2;  // m: a larger contact correction is redone in smaller steps
 constexpr double kPenetrationTolerance = 1e-6;  // m
 constexpr double kUnresolvedPenetration = 0.2;  // of the radius, met by the last contact pass: step halved
+// A step that had to be halved is followed by steps halved as often from the start, until this many in a row
+// needed no further halving; then one level fewer is tried.
+constexpr int kCalmStepsBeforeCoarser = 3;
 
 std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& rod,
                                                const std::optional<anatomy::Anatomy>& generated) {
@@ -107,6 +110,13 @@ Eigen::Vector3d Simulation::distal_magnet_position() const {
 }
 
 void Simulation::solve_step(double dt, int depth) {
+  // Halvings the last steps needed are taken at once, without first trying the coarser steps that failed there.
+  if (depth < split_) {
+    ++totals_.substeps;
+    solve_step(0.5 * dt, depth + 1);
+    solve_step(0.5 * dt, depth + 1);
+    return;
+  }
   const RodState start = state_;
   // 4. Implicit free motion (magnetic wrenches inside the Newton solve).
   const StepStats stats = stepper_->step(state_, dt, *scene_.emns, loads_);
@@ -168,6 +178,7 @@ void Simulation::solve_step(double dt, int depth) {
       return;
     }
     contact_->remember(contacts_);
+    finest_ = std::max(finest_, depth);
     for (std::size_t i = 0; i < state_.position.size(); ++i) {
       state_.velocity[i] = (state_.position[i] - start.position[i]) / dt;
       state_.angular_velocity[i] = so3::log(start.orientation[i].conjugate() * state_.orientation[i]) / dt;
@@ -219,7 +230,18 @@ void Simulation::step(const InputSample& command) {
   // 2. Currents from the desired field.
   scene_.emns->command(command_.field, distal_magnet_position());
   // 3-7. Field at each magnet, free motion, contacts.
+  finest_ = 0;
   solve_step(dt, 0);
+  // A persistent contact state (a tip pressed on a post by the field, whose free motion goes deep into it every
+  // step) needs the same halvings step after step: the next step starts at the finest level this one needed,
+  // and a level coarser is tried again after a few calm steps.
+  if (finest_ > split_) {
+    split_ = finest_;
+    calm_ = 0;
+  } else if (split_ > 0 && ++calm_ >= kCalmStepsBeforeCoarser) {
+    --split_;
+    calm_ = 0;
+  }
   time_ += dt;
   ++totals_.steps;
   const Eigen::Vector3d tip = state_.position.back();

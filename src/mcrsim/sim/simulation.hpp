@@ -83,6 +83,9 @@ class Simulation {
   SimulationTotals totals_;
   std::optional<anatomy::Target> target_;
   double first_reached_ = -1.0;
+  // Step halving carried from step to step (see step()): levels each step is halved before its first try, the
+  // deepest level a part of this step was accepted at, and the steps in a row that needed no more than split_.
+  int split_ = 0, finest_ = 0, calm_ = 0;
   Eigen::Vector3d previous_tip_ = Eigen::Vector3d::Zero();
 };
 
