@@ -160,10 +160,7 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
   const int first = leading_prescribed(loads, n);
   const auto ufirst = static_cast<std::size_t>(first);
   const bool with_matrix = matrix_or_null != nullptr;
-  if (with_matrix) {
-    matrix_or_null->set_first(first);
-    matrix_or_null->set_zero();
-  }
+  if (with_matrix) matrix_or_null->set_first(first);
   BlockTridiagonal& matrix = with_matrix ? *matrix_or_null : damping_;  // only dereferenced when with_matrix
 
   // 1. Elastic forces and their exact tangent, accumulated in place. Stiffness-proportional damping is viscous
@@ -171,12 +168,22 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
   // step. It is positive semi-definite (it never feeds energy in, even where the geometric stiffness is
   // indefinite), its derivative is exact, and it vanishes for rigid motions.
   const bool damping = store_damping && settings_.rayleigh_stiffness > 0.0;
-  if (damping) {
-    damping_.set_first(first);
-    damping_.set_zero();
+  if (damping) damping_.set_first(first);
+  // The blocks are zeroed element by element, just before the element adds to them: one pass over the matrix.
+  auto clear = [first](BlockTridiagonal& m, int e) {
+    if (e == first) m.diag(e).setZero();
+    m.upper(e).setZero();
+    m.lower(e + 1).setZero();
+    m.diag(e + 1).setZero();
+  };
+  if (first + 1 >= n) {
+    if (with_matrix) matrix.diag(first).setZero();
+    if (damping) damping_.diag(first).setZero();
   }
   for (int e = first; e + 1 < n; ++e) {
     const auto a = static_cast<std::size_t>(e);
+    if (with_matrix) clear(matrix, e);
+    if (damping) clear(damping_, e);
     const ElementBlocks full{&matrix.diag(e), &matrix.upper(e), &matrix.lower(e + 1), &matrix.diag(e + 1)};
     const ElementBlocks material{&damping_.diag(e), &damping_.upper(e), &damping_.lower(e + 1), &damping_.diag(e + 1)};
     add_cosserat_element(trial.position[a], trial.orientation[a], trial.position[a + 1], trial.orientation[a + 1],
