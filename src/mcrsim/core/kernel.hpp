@@ -9,7 +9,11 @@
 //
 // A machine always runs the same clone, so its outputs stay bit-identical from run to run. Two machines with
 // different processors may differ in the last bits: FMA rounds a product and a sum once instead of twice.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+//
+// Defining MCRSIM_PORTABLE_KERNELS (e.g. CMAKE_CXX_FLAGS=-DMCRSIM_PORTABLE_KERNELS) builds the baseline only, to
+// test that path on a machine that would pick the other.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
+    !defined(MCRSIM_PORTABLE_KERNELS)
 #define MCRSIM_KERNEL __attribute__((flatten, target_clones("arch=x86-64-v3", "default")))
 #elif defined(__GNUC__)
 #define MCRSIM_KERNEL __attribute__((flatten))
