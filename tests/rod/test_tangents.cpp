@@ -2,6 +2,7 @@
 // and the whole backward-Euler Newton matrix (inertia and damping included).
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "mcrsim/core/so3.hpp"
@@ -306,6 +307,49 @@ TEST(BlockTridiagonal, SolvesLikeADenseLU) {
   A.solve(x);
   const Eigen::VectorXd ref = dense.lu().solve(b);
   for (int i = 0; i < n; ++i) EXPECT_LT((x[static_cast<std::size_t>(i)] - ref.segment<6>(6 * i)).norm(), 1e-12);
+
+  // A right-hand side zero below node 4, the solution wanted from node 2 on (the contact compliance's partial
+  // solves): the same entries as the full solve, bit for bit.
+  std::vector<Vector6d> full(static_cast<std::size_t>(n), Vector6d::Zero()), partial = full;
+  for (int i = 4; i < n; ++i) full[static_cast<std::size_t>(i)] = partial[static_cast<std::size_t>(i)] = Vector6d::Random();
+  A.solve(full);
+  A.solve_from(partial, 2, 4);
+  for (int i = 2; i < n; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    EXPECT_EQ(partial[u], full[u]) << "node " << i;
+  }
+  EXPECT_EQ(partial[1], Vector6d::Zero());  // below `needed`: left as it was
+}
+
+// Rows below first() are left out: set_zero and fix_node do not touch them, multiply gives zero there and reads x
+// only from first() on, and the factorisation solves the system of the remaining rows.
+TEST(BlockTridiagonal, RowsBelowFirstAreLeftOut) {
+  const int n = 5;
+  BlockTridiagonal A;
+  A.resize(n);
+  for (int i = 0; i < n; ++i) {
+    A.diag(i) = Matrix6d::Random() + 8.0 * Matrix6d::Identity();
+    if (i > 0) A.lower(i) = Matrix6d::Random();
+    if (i + 1 < n) A.upper(i) = Matrix6d::Random();
+  }
+  const Matrix6d kept = A.diag(1);
+  A.set_first(2);
+  A.fix_node(1);
+  EXPECT_EQ(A.diag(1), kept);
+  std::vector<Vector6d> x(static_cast<std::size_t>(n), Vector6d::Ones()), y;
+  x[1] = Vector6d::Constant(std::numeric_limits<double>::quiet_NaN());  // never read
+  A.multiply(x, y);
+  EXPECT_EQ(y[0], Vector6d::Zero());
+  EXPECT_EQ(y[1], Vector6d::Zero());
+  for (int i = 2; i < n; ++i) EXPECT_TRUE(y[static_cast<std::size_t>(i)].allFinite());
+  ASSERT_TRUE(A.factor());
+  std::vector<Vector6d> solved = y;
+  A.solve(solved);
+  EXPECT_EQ(solved[0], Vector6d::Zero());
+  for (int i = 2; i < n; ++i) EXPECT_LT((solved[static_cast<std::size_t>(i)] - Vector6d::Ones()).norm(), 1e-12);
+  A.set_zero();
+  EXPECT_EQ(A.diag(1), kept);
+  EXPECT_EQ(A.diag(2), Matrix6d::Zero());
 }
 
 }  // namespace
