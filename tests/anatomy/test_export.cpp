@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "../temp_folder.hpp"
 #include "mcrsim/anatomy/implicit.hpp"
 #include "mcrsim/anatomy/mesh_export.hpp"
 #include "mcrsim/anatomy/polygonise.hpp"
@@ -18,7 +19,7 @@ namespace mcrsim::anatomy {
 namespace {
 
 std::filesystem::path temp_dir() {
-  const auto dir = std::filesystem::temp_directory_path() / ("mcrsim_anatomy_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  const auto dir = test::temp_file("anatomy");
   std::filesystem::create_directories(dir);
   return dir;
 }

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <numbers>
 
+#include "../temp_folder.hpp"
 #include "field_test_util.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/field/coils.hpp"
@@ -29,7 +30,7 @@ std::unique_ptr<Emns> emns_from(const std::string& yaml, const std::filesystem::
 }
 
 std::filesystem::path write_dipole_calibration() {
-  const auto dir = std::filesystem::temp_directory_path() / "mcrsim_test_field";
+  const auto dir = test::temp_file("field");
   std::filesystem::create_directories(dir / "cal");
   std::ofstream(dir / "cal" / "three.yaml") << R"(
 System_Name: ThreeDipoles

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../temp_folder.hpp"
 #include "field_test_util.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/core/numeric_csv.hpp"
@@ -17,7 +18,7 @@ namespace mcrsim {
 namespace {
 
 std::string temp_file(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "mcrsim_test_field_io";
+  const auto dir = test::temp_file("field_io");
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }

@@ -5,25 +5,11 @@
 #include <fstream>
 #include <numbers>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
-namespace mcrsim::test {
+#include "../temp_folder.hpp"
 
-// A file in a temporary folder of this test process, removed when the process ends: ctest runs every test
-// case as its own process, and cases run in parallel (ctest -j) must not overwrite each other's meshes and inputs.
-inline std::filesystem::path temp_file(const std::string& name) {
-  struct Folder {
-    std::filesystem::path path = std::filesystem::temp_directory_path() / ("mcrsim_sim_" + std::to_string(::getpid()));
-    ~Folder() {
-      std::error_code ignored;
-      std::filesystem::remove_all(path, ignored);
-    }
-  };
-  static const Folder folder;
-  std::filesystem::create_directories(folder.path);
-  return folder.path / name;
-}
+namespace mcrsim::test {
 
 struct Triangle {
   Eigen::Vector3d a, b, c;  // counter-clockwise seen from the free space
