@@ -1,6 +1,7 @@
 #pragma once
 // MCRSIM_KERNEL marks the few hot routines built from small fixed-size Eigen products (the rod element and its
-// tangent, the block-tridiagonal factorisation and solves, the proximity probes, the friction sweeps).
+// tangent, the Newton assembly and update, the block-tridiagonal factorisation, solves and product, the proximity
+// probes and the swept check).
 //
 // - flatten: the Eigen kernels they call are inlined into one body.
 // - On x86-64 with GCC, each is also compiled twice, for x86-64-v3 (AVX2, FMA) and for the baseline, and the

@@ -170,16 +170,13 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
   const bool damping = store_damping && settings_.rayleigh_stiffness > 0.0;
   if (damping) damping_.set_first(first);
   // The blocks are zeroed element by element, just before the element adds to them: one pass over the matrix.
-  auto clear = [first](BlockTridiagonal& m, int e) {
-    if (e == first) m.diag(e).setZero();
+  auto clear = [](BlockTridiagonal& m, int e) {
     m.upper(e).setZero();
     m.lower(e + 1).setZero();
     m.diag(e + 1).setZero();
   };
-  if (first + 1 >= n) {
-    if (with_matrix) matrix.diag(first).setZero();
-    if (damping) damping_.diag(first).setZero();
-  }
+  if (with_matrix) matrix.diag(first).setZero();
+  if (damping) damping_.diag(first).setZero();
   for (int e = first; e + 1 < n; ++e) {
     const auto a = static_cast<std::size_t>(e);
     if (with_matrix) clear(matrix, e);
