@@ -109,14 +109,15 @@ Eigen::Vector3d Simulation::distal_magnet_position() const {
   return dipole_position(*distal, state_.position[n], state_.orientation[n]);
 }
 
+void Simulation::solve_in_halves(double dt, int depth) {
+  ++totals_.substeps;
+  solve_step(0.5 * dt, depth + 1);
+  solve_step(0.5 * dt, depth + 1);
+}
+
 void Simulation::solve_step(double dt, int depth) {
   // Halvings the last steps needed are taken at once, without first trying the coarser steps that failed there.
-  if (depth < split_) {
-    ++totals_.substeps;
-    solve_step(0.5 * dt, depth + 1);
-    solve_step(0.5 * dt, depth + 1);
-    return;
-  }
+  if (depth < split_) return solve_in_halves(dt, depth);
   const RodState start = state_;
   // 4. Implicit free motion (magnetic wrenches inside the Newton solve).
   const StepStats stats = stepper_->step(state_, dt, *scene_.emns, loads_);
@@ -172,10 +173,7 @@ void Simulation::solve_step(double dt, int depth) {
     }
     if ((crossing.crossed || too_far || unstable || unresolved) && depth < kMaxTunnellingHalvings) {
       state_ = start;
-      ++totals_.substeps;
-      solve_step(0.5 * dt, depth + 1);
-      solve_step(0.5 * dt, depth + 1);
-      return;
+      return solve_in_halves(dt, depth);
     }
     contact_->remember(contacts_);
     finest_ = std::max(finest_, depth);

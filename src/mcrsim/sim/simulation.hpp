@@ -65,6 +65,7 @@ class Simulation {
  private:
   void prescribe_outside_nodes();
   void solve_step(double dt, int depth);
+  void solve_in_halves(double dt, int depth);  // two steps of dt / 2 at depth + 1
   void merge_contacts(const std::vector<RodContact>& found);
 
   Scene scene_;
