@@ -14,6 +14,7 @@
 #include <string>
 
 #include "../tests/sim/shared_mesh_runs.hpp"
+#include "../tests/temp_folder.hpp"
 #include "mcrsim/core/yaml_reader.hpp"
 #include "mcrsim/scene/scene.hpp"
 #include "mcrsim/sim/run.hpp"
@@ -41,7 +42,7 @@ std::filesystem::path shared_meshes() {
 // A scene given as YAML text, its inputs as CSV rows (t, bx, by, bz, insertion_speed), replayed to `warm_up`.
 std::unique_ptr<mcrsim::Simulation> warmed_text(const std::string& name, const std::string& yaml, const std::string& rows,
                                                 double warm_up) {
-  const std::filesystem::path inputs = std::filesystem::temp_directory_path() / ("mcrsim_bench_" + name + ".csv");
+  const std::filesystem::path inputs = mcrsim::test::temp_file(name + ".csv");
   std::ofstream(inputs) << "t,bx,by,bz,insertion_speed\n" << rows;
   const mcrsim::Scene scene = mcrsim::parse_scene(mcrsim::YamlReader::from_string(yaml, name + ".yaml"), ".");
   auto sim = std::make_unique<mcrsim::Simulation>(scene, mcrsim::InputSchedule::load(inputs));

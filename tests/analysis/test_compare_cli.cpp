@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "../temp_folder.hpp"
 #include "mcrsim/analysis/tip_comparison.hpp"
 
 namespace mcrsim::analysis {
@@ -27,7 +28,7 @@ struct RunResult {
 };
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("mcrsim_compare_cli_" + std::to_string(::getpid())) / name;
+  const fs::path dir = test::temp_file("compare_cli") / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

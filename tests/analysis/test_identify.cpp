@@ -4,7 +4,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "../temp_folder.hpp"
 #include "mcrsim/analysis/identify.hpp"
 #include "mcrsim/core/error.hpp"
 
@@ -75,8 +75,7 @@ constexpr double kField = 0.005;                          // T
 constexpr double kSteerAngle = std::numbers::pi / 2.0;    // rad
 
 InputSchedule calibration_inputs() {
-  const std::filesystem::path file =
-      std::filesystem::temp_directory_path() / ("mcrsim_identify_inputs_" + std::to_string(::getpid()) + ".csv");
+  const std::filesystem::path file = test::temp_file("identify_inputs.csv");
   {
     std::ofstream csv(file);
     csv.precision(17);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../temp_folder.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/sim/inputs.hpp"
 
@@ -11,7 +12,7 @@ namespace mcrsim {
 namespace {
 
 std::filesystem::path write(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / name;
+  const auto path = test::temp_file(name);
   std::ofstream(path) << text;
   return path;
 }

@@ -2,7 +2,6 @@
 // recover the tip within 1 px and 2 degrees.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -14,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "../temp_folder.hpp"
 #include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/contact/mesh_io.hpp"
 #include "mcrsim/core/error.hpp"
@@ -51,7 +51,7 @@ Eigen::Quaterniond heading_quaternion(double a) {
 }
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("mcrsim_tracking_" + std::to_string(::getpid())) / name;
+  const fs::path dir = test::temp_file("tracking") / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

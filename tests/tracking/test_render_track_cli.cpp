@@ -3,7 +3,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -13,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "../temp_folder.hpp"
 #include "mcrsim/analysis/tip_series.hpp"
 
 namespace {
@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("mcrsim_tracking_cli_" + std::to_string(::getpid())) / name;
+  const fs::path dir = mcrsim::test::temp_file("tracking_cli") / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
