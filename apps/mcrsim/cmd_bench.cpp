@@ -54,10 +54,12 @@ int bench(const BenchOptions& o) {
   if (!o.scene.empty() && scene.inputs) {
     inputs = InputSchedule::load(*scene.inputs);
   } else if (o.scene.empty()) {
+    // Samples every 50 ms over the whole run: the field turns for as long as the bench runs.
     std::vector<double> t;
     std::vector<Eigen::Vector3d> b;
-    for (int k = 0; k <= 400; ++k) {
-      const double time = 0.05 * k;
+    const long samples = static_cast<long>(std::ceil(static_cast<double>(o.steps) * scene.time_step / 0.05)) + 1;
+    for (long k = 0; k <= samples; ++k) {
+      const double time = 0.05 * static_cast<double>(k);
       const double angle = 2.0 * std::numbers::pi * 0.5 * time;
       t.push_back(time);
       b.emplace_back(0.02 * std::cos(angle), 0.02 * std::sin(angle), 0.0);
