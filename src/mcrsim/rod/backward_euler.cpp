@@ -343,7 +343,9 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
       // increment dominates: the step is cut to where that model meets the test, by 2 to 4 at a time.
       const double ratio = simplified / norm;
       scale *= std::isfinite(ratio) ? std::clamp(std::cbrt(0.75 / ratio), 0.25, 0.5) : 0.25;
-      if (scale < 1.0 / 1024.0) return false;
+      // A step that must be damped below 1/64 is cut instead: half the time step is cheaper than the residuals
+      // of a long search, and closer to the solution.
+      if (scale < kSmallestDamping) return false;
     }
     if (factorisations == 1 && !chord) first_trial_accepted_ = accepted && scale == 1.0;
     if (accepted) {

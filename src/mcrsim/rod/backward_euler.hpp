@@ -103,6 +103,8 @@ class BackwardEulerStepper {
   double length_scale_;
   // Simplified corrections are taken without a new factorisation while they contract at least this fast.
   static constexpr double kChordContraction = 0.25;
+  // Smallest damping factor of a Newton step before the (sub)step is cut in two.
+  static constexpr double kSmallestDamping = 1.0 / 64.0;
   // matrix_ is factorised. When `pending_` (the step ended on a simplified correction), newton_matrix()
   // assembles the matrix of the last iterate into trial_matrix_ and factorises it.
   mutable BlockTridiagonal matrix_, trial_matrix_;
