@@ -113,8 +113,8 @@ Command add_bench_command(CLI::App& parent) {
   auto options = std::make_shared<BenchOptions>();
   CLI::App* cmd = parent.add_subcommand("bench", "Measure simulation steps per second (median of several runs)");
   cmd->add_option("scene", options->scene, "Scene file (default: the paper's validation instrument, rotating 20 mT)");
-  cmd->add_option("--steps", options->steps, "Steps per run")->capture_default_str();
-  cmd->add_option("--repeats", options->repeats, "Runs; the median is reported")->capture_default_str();
+  cmd->add_option("--steps", options->steps, "Steps per run")->capture_default_str()->check(CLI::Range(1L, 1000000L));
+  cmd->add_option("--repeats", options->repeats, "Runs; the median is reported")->capture_default_str()->check(CLI::Range(1, 1000));
   cmd->add_flag("--json", options->json, "Print JSON");
   return {cmd, [options] { return bench(*options); }};
 }
