@@ -24,4 +24,12 @@ inline const std::filesystem::path& process_temp_folder() {
 // A file (or folder) name in the process's temporary folder.
 inline std::filesystem::path temp_file(const std::string& name) { return process_temp_folder() / name; }
 
+// An empty folder at that name (emptied if a test of this process used it before).
+inline std::filesystem::path fresh_folder(const std::string& name) {
+  const std::filesystem::path dir = temp_file(name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 }  // namespace mcrsim::test

@@ -27,12 +27,7 @@ struct RunResult {
   std::string err;
 };
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = test::temp_file("compare_cli") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch(const std::string& name) { return test::fresh_folder("compare_cli/" + name); }
 
 std::string slurp(const fs::path& path) {
   std::ifstream in(path);

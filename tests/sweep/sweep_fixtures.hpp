@@ -7,15 +7,13 @@
 #include <sstream>
 #include <string>
 
+#include "../temp_folder.hpp"
+
 namespace mcrsim::test {
 
 inline std::filesystem::path fresh_dir(const std::string& tag) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("mcrsim_sweep_" + std::string(info->test_suite_name()) + "_" + info->name() + tag);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
+  return fresh_folder("sweep_" + std::string(info->test_suite_name()) + "_" + info->name() + tag);
 }
 
 inline std::filesystem::path write_file(const std::filesystem::path& path, const std::string& text) {

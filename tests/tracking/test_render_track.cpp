@@ -50,12 +50,7 @@ Eigen::Quaterniond heading_quaternion(double a) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi / 2 - a, Eigen::Vector3d::UnitZ()));
 }
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = test::temp_file("tracking") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch(const std::string& name) { return test::fresh_folder("tracking/" + name); }
 
 void write_run(const fs::path& dir) {
   std::ofstream shapes(dir / "shapes.csv");

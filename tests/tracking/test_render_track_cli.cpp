@@ -20,12 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = mcrsim::test::temp_file("tracking_cli") / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch(const std::string& name) { return mcrsim::test::fresh_folder("tracking_cli/" + name); }
 
 int run(const std::string& arguments, const fs::path& log) {
   const std::string command = "'" + std::string(MCRSIM_CLI) + "' " + arguments + " >'" + log.string() + "' 2>&1";
