@@ -54,12 +54,13 @@ int bench(const BenchOptions& o) {
   if (!o.scene.empty() && scene.inputs) {
     inputs = InputSchedule::load(*scene.inputs);
   } else if (o.scene.empty()) {
-    // Samples every 50 ms over the whole run: the field turns for as long as the bench runs.
+    // Input rows every 50 ms, to past the end of the run: the field turns for as long as the bench runs.
+    constexpr double interval = 0.05;
     std::vector<double> t;
     std::vector<Eigen::Vector3d> b;
-    const long samples = static_cast<long>(std::ceil(static_cast<double>(o.steps) * scene.time_step / 0.05)) + 1;
-    for (long k = 0; k <= samples; ++k) {
-      const double time = 0.05 * static_cast<double>(k);
+    const auto last_row = static_cast<long>(std::ceil(static_cast<double>(o.steps) * scene.time_step / interval)) + 1;
+    for (long k = 0; k <= last_row; ++k) {
+      const double time = interval * static_cast<double>(k);
       const double angle = 2.0 * std::numbers::pi * 0.5 * time;
       t.push_back(time);
       b.emplace_back(0.02 * std::cos(angle), 0.02 * std::sin(angle), 0.0);
