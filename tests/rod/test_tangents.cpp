@@ -321,6 +321,50 @@ TEST(BlockTridiagonal, SolvesLikeADenseLU) {
   EXPECT_EQ(partial[1], Vector6d::Zero());  // below `needed`: left as it was
 }
 
+// Blocks whose inverse needs row exchanges (zero diagonal, entries of very different sizes, as between the
+// translation and rotation rows of a rod) factorise and solve to rounding; a singular block is reported.
+TEST(BlockTridiagonal, PivotsAndReportsSingularBlocks) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int n = 4;
+  BlockTridiagonal A;
+  A.resize(n);
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(6 * n, 6 * n);
+  for (int i = 0; i < n; ++i) {
+    Matrix6d d = Matrix6d::Zero();
+    for (int r = 0; r < 6; ++r) {
+      d(r, (r + 1 + i) % 6) = 2.0 + u(rng);  // a permutation: every diagonal entry is zero
+      d(r, (r + 3) % 6) += 0.1 * u(rng);
+    }
+    d.topRows<3>() *= 1e6;
+    A.diag(i) = d;
+    dense.block<6, 6>(6 * i, 6 * i) = d;
+    if (i > 0) {
+      A.lower(i) = 0.01 * Matrix6d::Random();
+      dense.block<6, 6>(6 * i, 6 * (i - 1)) = A.lower(i);
+    }
+    if (i + 1 < n) {
+      A.upper(i) = 0.01 * Matrix6d::Random();
+      dense.block<6, 6>(6 * i, 6 * (i + 1)) = A.upper(i);
+    }
+  }
+  const Eigen::VectorXd b = Eigen::VectorXd::Random(6 * n);
+  std::vector<Vector6d> x(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = b.segment<6>(6 * i);
+  ASSERT_TRUE(A.factor());
+  A.solve(x);
+  Eigen::VectorXd solved(6 * n);
+  for (int i = 0; i < n; ++i) solved.segment<6>(6 * i) = x[static_cast<std::size_t>(i)];
+  EXPECT_LT((dense * solved - b).norm(), 1e-9 * b.norm());
+
+  A.diag(2).row(4) = A.diag(2).row(1) / 1e6;  // rank 5: the Schur complement of row block 2 is singular
+  A.lower(2).row(4) = A.lower(2).row(1) / 1e6;
+  A.upper(2).row(4) = A.upper(2).row(1) / 1e6;
+  EXPECT_FALSE(A.factor());
+  A.diag(2)(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(A.factor());
+}
+
 // Rows below first() are left out: set_zero and fix_node do not touch them, multiply gives zero there and reads x
 // only from first() on, and the factorisation solves the system of the remaining rows.
 TEST(BlockTridiagonal, RowsBelowFirstAreLeftOut) {

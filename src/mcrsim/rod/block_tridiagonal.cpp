@@ -9,59 +9,128 @@ namespace mcrsim {
 
 namespace {
 
-// Elimination step K of a 6x6 LU with partial pivoting; the loop bounds are constants, so each step unrolls.
+// The 6x6 kernels below work on the column-major entries of the blocks with fixed loop bounds and sums kept in
+// local arrays, so that the compiler unrolls them into whole-column vector operations (four and two lanes in the
+// AVX2 clone); Eigen's fixed-size products of this size stay two lanes wide.
+
+// c -= a * b
+inline void subtract_product(const Matrix6d& a_, const Matrix6d& b_, Matrix6d& c_) {
+  const double* a = a_.data();
+  const double* b = b_.data();
+  double* c = c_.data();
+  for (int j = 0; j < 6; ++j) {
+    double sum[6];
+    for (int i = 0; i < 6; ++i) sum[i] = c[6 * j + i];
+    for (int k = 0; k < 6; ++k) {
+      const double bkj = b[6 * j + k];
+      for (int i = 0; i < 6; ++i) sum[i] -= a[6 * k + i] * bkj;
+    }
+    for (int i = 0; i < 6; ++i) c[6 * j + i] = sum[i];
+  }
+}
+
+// c = a * b
+inline void product(const Matrix6d& a_, const Matrix6d& b_, Matrix6d& c_) {
+  const double* a = a_.data();
+  const double* b = b_.data();
+  double* c = c_.data();
+  for (int j = 0; j < 6; ++j) {
+    double sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    for (int k = 0; k < 6; ++k) {
+      const double bkj = b[6 * j + k];
+      for (int i = 0; i < 6; ++i) sum[i] += a[6 * k + i] * bkj;
+    }
+    for (int i = 0; i < 6; ++i) c[6 * j + i] = sum[i];
+  }
+}
+
+// y = a * x (y += a * x when `accumulate`)
+inline void multiply_add(const Matrix6d& a_, const Vector6d& x, Vector6d& y, bool accumulate) {
+  const double* a = a_.data();
+  double sum[6];
+  for (int i = 0; i < 6; ++i) sum[i] = accumulate ? y[i] : 0.0;
+  for (int k = 0; k < 6; ++k) {
+    const double xk = x[k];
+    for (int i = 0; i < 6; ++i) sum[i] += a[6 * k + i] * xk;
+  }
+  for (int i = 0; i < 6; ++i) y[i] = sum[i];
+}
+
+// y -= a * x
+inline void multiply_subtract(const Matrix6d& a_, const Vector6d& x, Vector6d& y) {
+  const double* a = a_.data();
+  double sum[6];
+  for (int i = 0; i < 6; ++i) sum[i] = y[i];
+  for (int k = 0; k < 6; ++k) {
+    const double xk = x[k];
+    for (int i = 0; i < 6; ++i) sum[i] -= a[6 * k + i] * xk;
+  }
+  for (int i = 0; i < 6; ++i) y[i] = sum[i];
+}
+
+// Four doubles, one AVX2 register (two SSE2 registers in the baseline clone).
+using Lanes4 = double __attribute__((vector_size(32)));
+
+// One row of the augmented matrix of invert(): twelve entries.
+struct Row12 {
+  Lanes4 part[3];
+  double operator[](int j) const { return part[j / 4][j % 4]; }
+};
+
+// Elimination step K of invert(); the loop bounds are constants, so each step unrolls.
 template <int K>
-bool eliminate(Matrix6d& lu, int* perm, double tiny) {
+bool gauss_jordan_step(Row12 (&w)[6], double tiny) {
   int p = K;
   for (int i = K + 1; i < 6; ++i) {
-    if (std::abs(lu(i, K)) > std::abs(lu(p, K))) p = i;
+    if (std::abs(w[i][K]) > std::abs(w[p][K])) p = i;
   }
-  if (!(std::abs(lu(p, K)) > tiny)) return false;
-  if (p != K) {
-    lu.row(p).swap(lu.row(K));
-    std::swap(perm[p], perm[K]);
+  if (!(std::abs(w[p][K]) > tiny)) return false;
+  if (p != K) std::swap(w[p], w[K]);
+  const double inv = 1.0 / w[K][K];
+  for (Lanes4& v : w[K].part) v *= inv;
+  for (int i = 0; i < 6; ++i) {
+    if (i == K) continue;
+    const double f = w[i][K];
+    for (int c = 0; c < 3; ++c) w[i].part[c] -= f * w[K].part[c];
   }
-  const double inv = 1.0 / lu(K, K);
-  for (int i = K + 1; i < 6; ++i) {
-    const double f = lu(i, K) * inv;
-    lu(i, K) = f;
-    for (int j = K + 1; j < 6; ++j) lu(i, j) -= f * lu(K, j);
+  return true;
+}
+
+// Inverse of a 6x6 block by Gauss-Jordan elimination with partial pivoting on [A^T | I]: the column-major
+// entries of A are the row-major entries of A^T, and the row-major entries of (A^T)^{-1} that it leaves on the
+// right are those of A^{-1} column-major. False when a pivot is zero, not finite, or below 1e-14 of the block's
+// largest entry.
+bool invert(const Matrix6d& a_, Matrix6d& inverse) {
+  const double* a = a_.data();
+  double scale = 0.0;
+  for (int i = 0; i < 36; ++i) scale = std::max(scale, std::abs(a[i]));
+  if (!(scale > 0.0) || !std::isfinite(scale)) return false;
+  const double tiny = 1e-14 * scale;
+  Row12 w[6];
+  for (int i = 0; i < 6; ++i) {
+    const double* r = a + 6 * i;
+    w[i].part[0] = Lanes4{r[0], r[1], r[2], r[3]};
+    w[i].part[1] = Lanes4{r[4], r[5], i == 0 ? 1.0 : 0.0, i == 1 ? 1.0 : 0.0};
+    w[i].part[2] = Lanes4{i == 2 ? 1.0 : 0.0, i == 3 ? 1.0 : 0.0, i == 4 ? 1.0 : 0.0, i == 5 ? 1.0 : 0.0};
+  }
+  if (!(gauss_jordan_step<0>(w, tiny) && gauss_jordan_step<1>(w, tiny) && gauss_jordan_step<2>(w, tiny) &&
+        gauss_jordan_step<3>(w, tiny) && gauss_jordan_step<4>(w, tiny) && gauss_jordan_step<5>(w, tiny))) {
+    return false;
+  }
+  double* out = inverse.data();
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) out[6 * i + j] = w[i][6 + j];
   }
   return true;
 }
 
 }  // namespace
 
-bool Lu6::compute(const Matrix6d& a) {
-  lu_ = a;
-  const double scale = a.cwiseAbs().maxCoeff();
-  if (!(scale > 0.0) || !std::isfinite(scale)) return false;
-  for (int i = 0; i < 6; ++i) perm_[i] = i;
-  const double tiny = 1e-14 * scale;
-  return eliminate<0>(lu_, perm_, tiny) && eliminate<1>(lu_, perm_, tiny) && eliminate<2>(lu_, perm_, tiny) &&
-         eliminate<3>(lu_, perm_, tiny) && eliminate<4>(lu_, perm_, tiny) && eliminate<5>(lu_, perm_, tiny);
-}
-
-void Lu6::solve_in_place(Matrix6d& b) const {
-  // The same substitutions as for one column, on whole rows: six right-hand sides at a time.
-  Eigen::Matrix<double, 6, 6, Eigen::RowMajor> y;
-  for (int i = 0; i < 6; ++i) {
-    y.row(i) = b.row(perm_[i]);
-    for (int j = 0; j < i; ++j) y.row(i) -= lu_(i, j) * y.row(j);
-  }
-  for (int i = 5; i >= 0; --i) {
-    for (int j = i + 1; j < 6; ++j) y.row(i) -= lu_(i, j) * y.row(j);
-    y.row(i) /= lu_(i, i);
-  }
-  b = y;
-}
-
 void BlockTridiagonal::resize(int nodes) {
   const auto n = static_cast<std::size_t>(nodes);
   diag_.resize(n);
   lower_.resize(n);
   upper_.resize(n);
-  pivots_.resize(n);
   inverse_.resize(n);
   coupling_.resize(n);
   first_ = 0;
@@ -82,9 +151,9 @@ MCRSIM_KERNEL void BlockTridiagonal::multiply(const std::vector<Vector6d>& x, st
   y.resize(n);
   for (std::size_t i = 0; i < first; ++i) y[i].setZero();
   for (std::size_t i = first; i < n; ++i) {
-    y[i] = diag_[i] * x[i];
-    if (i > first) y[i] += lower_[i] * x[i - 1];
-    if (i + 1 < n) y[i] += upper_[i] * x[i + 1];
+    multiply_add(diag_[i], x[i], y[i], false);
+    if (i > first) multiply_add(lower_[i], x[i - 1], y[i], true);
+    if (i + 1 < n) multiply_add(upper_[i], x[i + 1], y[i], true);
   }
 }
 
@@ -104,11 +173,9 @@ MCRSIM_KERNEL bool BlockTridiagonal::factor() {
   Matrix6d pivot;
   for (std::size_t i = first; i < n; ++i) {
     pivot = diag_[i];
-    if (i > first) pivot.noalias() -= lower_[i] * coupling_[i - 1];
-    if (!pivots_[i].compute(pivot)) return false;
-    inverse_[i].setIdentity();
-    pivots_[i].solve_in_place(inverse_[i]);
-    if (i + 1 < n) coupling_[i].noalias() = inverse_[i] * upper_[i];
+    if (i > first) subtract_product(lower_[i], coupling_[i - 1], pivot);
+    if (!invert(pivot, inverse_[i])) return false;
+    if (i + 1 < n) product(inverse_[i], upper_[i], coupling_[i]);
   }
   return true;
 }
@@ -128,10 +195,10 @@ MCRSIM_KERNEL void BlockTridiagonal::solve_from(std::vector<Vector6d>& b, int ne
   Vector6d rhs;
   for (std::size_t i = start; i < n; ++i) {
     rhs = b[i];
-    if (i > start) rhs.noalias() -= lower_[i] * b[i - 1];
-    b[i].noalias() = inverse_[i] * rhs;
+    if (i > start) multiply_subtract(lower_[i], b[i - 1], rhs);
+    multiply_add(inverse_[i], rhs, b[i], false);
   }
-  for (std::size_t i = n - 1; i-- > low;) b[i].noalias() -= coupling_[i] * b[i + 1];
+  for (std::size_t i = n - 1; i-- > low;) multiply_subtract(coupling_[i], b[i + 1], b[i]);
 }
 
 }  // namespace mcrsim

@@ -1,41 +1,14 @@
 #pragma once
 // Block-tridiagonal matrix of 6x6 node blocks and its O(n) block LU (block Thomas algorithm). The Newton
-// matrix of a rod couples each node only to its neighbours, so one factorisation costs n small LUs. The
+// matrix of a rod couples each node only to its neighbours, so one factorisation costs n inversions of 6x6 blocks. The
 // factorisation is kept for further solves (the contact compliance needs one solve per contact direction).
 #include <Eigen/Core>
-#include <Eigen/LU>
 #include <vector>
 
 namespace mcrsim {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
-
-// LU with partial pivoting of one 6x6 block, written out for the fixed size: Eigen's general path for a
-// matrix right-hand side is built for large blocks and costs several times more here.
-class Lu6 {
- public:
-  // False when a pivot is zero, not finite, or below 1e-14 of the block's largest entry.
-  bool compute(const Matrix6d& a);
-  void solve_in_place(Vector6d& b) const {
-    double y[6];
-    for (int i = 0; i < 6; ++i) {
-      double v = b[perm_[i]];
-      for (int j = 0; j < i; ++j) v -= lu_(i, j) * y[j];
-      y[i] = v;
-    }
-    for (int i = 5; i >= 0; --i) {
-      double v = y[i];
-      for (int j = i + 1; j < 6; ++j) v -= lu_(i, j) * b[j];
-      b[i] = v / lu_(i, i);
-    }
-  }
-  void solve_in_place(Matrix6d& b) const;  // six columns at a time
-
- private:
-  Matrix6d lu_;
-  int perm_[6] = {0, 1, 2, 3, 4, 5};
-};
 
 class BlockTridiagonal {
  public:
@@ -74,8 +47,8 @@ class BlockTridiagonal {
  private:
   std::vector<Matrix6d> diag_, lower_, upper_;
   int first_ = 0;
-  std::vector<Lu6> pivots_;        // LU of the Schur-complemented diagonal blocks
-  std::vector<Matrix6d> inverse_;  // their inverses (from the LU): a solve is then three small products per node
+  std::vector<Matrix6d> inverse_;  // inverses of the Schur-complemented diagonal blocks: a solve is then three small
+                                   // products per node
   std::vector<Matrix6d> coupling_;  // pivot_i^{-1} * upper_i
 };
 
