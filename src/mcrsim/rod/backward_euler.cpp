@@ -227,9 +227,22 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
     if (with_matrix) {
       for (std::size_t j = ufirst; j < un; ++j) velocity_jacobian[j] *= bh;
     }
-    auto add_scaled = [&](Matrix6d& out, const Matrix6d& k, std::size_t j) {
-      out.leftCols<3>() += bh * k.leftCols<3>();
-      out.rightCols<3>().noalias() += k.rightCols<3>() * velocity_jacobian[j];
+    // out += [bh K_left, K_right V_j], on the column-major entries with fixed bounds: the compiler widens the
+    // six-row columns to vector operations (Eigen's products of this shape stay two lanes wide).
+    auto add_scaled = [&](Matrix6d& out_, const Matrix6d& k_, std::size_t j) {
+      double* out = out_.data();
+      const double* k = k_.data();
+      const double* v = velocity_jacobian[j].data();
+      for (int i = 0; i < 18; ++i) out[i] += bh * k[i];
+      for (int c = 0; c < 3; ++c) {
+        double sum[6];
+        for (int i = 0; i < 6; ++i) sum[i] = out[18 + 6 * c + i];
+        for (int l = 0; l < 3; ++l) {
+          const double f = v[3 * c + l];
+          for (int i = 0; i < 6; ++i) sum[i] += k[18 + 6 * l + i] * f;
+        }
+        for (int i = 0; i < 6; ++i) out[18 + 6 * c + i] = sum[i];
+      }
     };
     for (std::size_t i = ufirst; i < un; ++i) {
       residual[i] += beta * ku[i];

@@ -4,10 +4,13 @@
 #include <cmath>
 
 #include "mcrsim/core/kernel.hpp"
+#include "mcrsim/core/lanes.hpp"
 
 namespace mcrsim {
 
 namespace {
+
+using lanes::Lanes4;
 
 // The 6x6 kernels below work on the column-major entries of the blocks with fixed loop bounds and sums kept in
 // local arrays, so that the compiler unrolls them into whole-column vector operations (four and two lanes in the
@@ -67,9 +70,6 @@ inline void multiply_subtract(const Matrix6d& a_, const Vector6d& x, Vector6d& y
   }
   for (int i = 0; i < 6; ++i) y[i] = sum[i];
 }
-
-// Four doubles, one AVX2 register (two SSE2 registers in the baseline clone).
-using Lanes4 = double __attribute__((vector_size(32)));
 
 // One row of the augmented matrix of invert(): twelve entries.
 struct Row12 {

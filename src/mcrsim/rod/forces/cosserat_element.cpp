@@ -3,13 +3,13 @@
 #include <cmath>
 
 #include "mcrsim/core/kernel.hpp"
+#include "mcrsim/core/lanes.hpp"
 #include "mcrsim/core/so3.hpp"
 
 namespace mcrsim {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
-using so3::hat;
 
 namespace {
 
@@ -51,18 +51,6 @@ RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Qu
   return out;
 }
 
-namespace {
-
-// m.block(r, c) += a, for the four blocks of an element at once.
-template <int R, int C>
-void add_all(const ElementBlocks& b, const Matrix3d& aa, const Matrix3d& ab, const Matrix3d& ba, const Matrix3d& bb) {
-  b.aa->template block<3, 3>(R, C) += aa;
-  b.ab->template block<3, 3>(R, C) += ab;
-  b.ba->template block<3, 3>(R, C) += ba;
-  b.bb->template block<3, 3>(R, C) += bb;
-}
-
-}  // namespace
 
 // Flattened: the small fixed-size Eigen kernels are inlined into one body (the same operations, in the same order).
 MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quaternion<double>& qa, const Vector3d& xb,
@@ -103,73 +91,70 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
 
   // 3. Tangent of the bending part: D = d(J^{-T} K psi / L)/d psi, then the chain rule through
   //    d psi / d delta_b = J_r^{-1}, d psi / d delta_a = -J_l^{-1}. Note J_r^{-T} = J_l^{-1}.
-  const Matrix3d h = hat(psi);
-  const Matrix3d h2 = psi * psi.transpose() - psi.squaredNorm() * Matrix3d::Identity();  // hat(psi)^2
-  const Matrix3d Jr_inv = Matrix3d::Identity() + 0.5 * h + coef.c * h2;
-  const Matrix3d Jl_inv = Matrix3d::Identity() - 0.5 * h + coef.c * h2;
-  const auto KlM = Kl.asDiagonal();
+  // The tangents are written in four-lane 3x3 blocks (lanes.hpp): one register per column.
+  using namespace lanes;
+  const Lanes4 p4 = load3(psi);
+  const Lanes4 Kl4 = load3(Kl);
+  const M3 h = hat(p4);
+  const M3 h2 = outer(p4, p4) - identity(psi.squaredNorm());  // hat(psi)^2
+  const M3 Jr_inv = identity(1.0) + 0.5 * h + coef.c * h2;
+  const M3 Jl_inv = identity(1.0) - 0.5 * h + coef.c * h2;
 
-  // 4. Tangent of the stretch-shear part: material part L B^T C B (the same in both tangents).
-  // d gamma / d(x_a, delta_a, x_b, delta_b) = [-P^T/L, hat(wa)/2, P^T/L, hat(wb)/2]; the products are written
-  // block by block so that they stay small fixed-size kernels.
-  const Matrix3d PtL = P.transpose() / L;
-  const Matrix3d Ba = 0.5 * hat(wa);
-  const Matrix3d Bb = 0.5 * hat(wb);
-  const auto C = Cs.asDiagonal();
-  const Matrix3d CP = L * (C * PtL);  // L C dgamma/dx_b
-  const Matrix3d CBa = L * (C * Ba);
-  const Matrix3d CBb = L * (C * Bb);
-  const Matrix3d xx = PtL.transpose() * CP;
-  const Matrix3d x_a = PtL.transpose() * CBa;  // (dgamma/dx_b)^T L C (dgamma/ddelta_a)
-  const Matrix3d x_b = PtL.transpose() * CBb;
-  const Matrix3d aa = Ba.transpose() * CBa;
-  const Matrix3d ab = Ba.transpose() * CBb;
-  const Matrix3d bb = Bb.transpose() * CBb;
-  const Matrix3d x_aT = x_a.transpose();
-  const Matrix3d x_bT = x_b.transpose();
-  const Matrix3d abT = ab.transpose();
+  // 4. Tangent of the stretch-shear part: material part L B^T C B (the same in both tangents), with
+  // d gamma / d(x_a, delta_a, x_b, delta_b) = [-P^T/L, hat(wa)/2, P^T/L, hat(wb)/2] and hat(w)^T = -hat(w).
+  const Lanes4 C4 = load3(Cs);
+  const M3 P_L = (1.0 / L) * load(P);              // (dgamma/dx_b)^T
+  const M3 CP = scale_rows(C4, transpose(load(P)));  // L C dgamma/dx_b
+  const M3 Ba = hat(0.5 * load3(wa));
+  const M3 Bb = hat(0.5 * load3(wb));
+  const M3 CBa = L * scale_rows(C4, Ba);  // L C dgamma/ddelta_a
+  const M3 CBb = L * scale_rows(C4, Bb);
+  const M3 xx = P_L * CP;
+  const M3 x_a = P_L * CBa;  // (dgamma/dx_b)^T L C (dgamma/ddelta_a)
+  const M3 x_b = P_L * CBb;
+  const M3 aa = -(Ba * CBa);
+  const M3 ab = -(Ba * CBb);
+  const M3 bb = -(Bb * CBb);
+  const M3 x_aT = transpose(x_a);
+  const M3 x_bT = transpose(x_b);
+  const M3 abT = transpose(ab);
 
   if (material) {
     // Material part of the bending tangent: the moment's change through psi only, J^{-T} (K/L) J^{-1}.
-    const Matrix3d Dr = Jl_inv * KlM;  // J_r^{-T} K/L
-    const Matrix3d Dl = Jr_inv * KlM;  // J_l^{-T} K/L
-    const Matrix3d DlJr = Dl * Jr_inv;
-    const Matrix3d DrJl = Dr * Jl_inv;
+    const M3 Dr = scale_columns(Jl_inv, Kl4);  // J_r^{-T} K/L
+    const M3 Dl = scale_columns(Jr_inv, Kl4);  // J_l^{-T} K/L
     const ElementBlocks& m = *material;
-    add_all<0, 0>(m, xx, -xx, -xx, xx);
-    add_all<0, 3>(m, -x_a, -x_b, x_a, x_b);
-    add_all<3, 0>(m, -x_aT, x_aT, -x_bT, x_bT);
-    add_all<3, 3>(m, Dl * Jl_inv + aa, ab - DlJr, abT - DrJl, Dr * Jr_inv + bb);
+    add_blocks(*m.aa, xx, -x_a, -x_aT, Dl * Jl_inv + aa);
+    add_blocks(*m.ab, -xx, -x_b, x_aT, ab - Dl * Jr_inv);
+    add_blocks(*m.ba, -xx, x_a, -x_bT, abT - Dr * Jl_inv);
+    add_blocks(*m.bb, xx, x_b, x_bT, Dr * Jr_inv + bb);
   }
   if (!full) return energy;
 
   // Exact bending tangent (material plus geometric).
-  const Vector3d pK = KlM * psi;  // = moment
-  const Matrix3d dw = psi * (moment.transpose() + pK.transpose()) + psi.dot(moment) * Matrix3d::Identity() -
-                      psi.squaredNorm() * Matrix3d(KlM) - 2.0 * moment * psi.transpose();
-  const Matrix3d common = Matrix3d(KlM) + coef.dc_over_theta * w * psi.transpose() + coef.c * dw;
-  const Matrix3d d_cross = -hat(moment) + h * KlM;  // d(psi x m)/d psi
-  const Matrix3d Dr = common - 0.5 * d_cross;
-  const Matrix3d Dl = common + 0.5 * d_cross;
+  const Lanes4 m4 = load3(moment);
+  const M3 KlM = diagonal(Kl4);
+  const M3 dw = outer(p4, 2.0 * m4) + identity(psi.dot(moment)) - psi.squaredNorm() * KlM - 2.0 * outer(m4, p4);
+  const M3 common = KlM + outer(coef.dc_over_theta * load3(w), p4) + coef.c * dw;
+  const M3 d_cross = scale_columns(h, Kl4) - hat(m4);  // d(psi x m)/d psi
+  const M3 Dr = common - 0.5 * d_cross;
+  const M3 Dl = common + 0.5 * d_cross;
 
   // Geometric part of the stretch-shear tangent at fixed n.
-  const Matrix3d nh = hat(n);
-  const Matrix3d Ra_nh = 0.5 * Ra * nh;
-  const Matrix3d Rb_nh = 0.5 * Rb * nh;
-  const Matrix3d nh_Ra = Ra_nh.transpose();  // (R nh)^T = -nh R^T: the sign is folded in below
-  const Matrix3d nh_Rb = Rb_nh.transpose();
-  const ElementBlocks& f = *full;
-  add_all<0, 0>(f, xx, -xx, -xx, xx);
-  // rows x_a / x_b against delta_a / delta_b
-  add_all<0, 3>(f, Ra_nh - x_a, Rb_nh - x_b, x_a - Ra_nh, x_b - Rb_nh);
-  // rows delta_a / delta_b against x_a / x_b; 0.5 nh R^T = -(0.5 R nh)^T
-  add_all<3, 0>(f, nh_Ra - x_aT, x_aT - nh_Ra, nh_Rb - x_bT, x_bT - nh_Rb);
-  // rows delta against delta
+  const Lanes4 n4 = load3(n);
+  const M3 nh = hat(n4);
+  const M3 Ra_nh = 0.5 * (load(Ra) * nh);
+  const M3 Rb_nh = 0.5 * (load(Rb) * nh);
+  const M3 nh_Ra = transpose(Ra_nh);  // (R nh)^T = -nh R^T: the sign is folded in below
+  const M3 nh_Rb = transpose(Rb_nh);
   // hat(n) hat(w) = w n^T - (n . w) I
-  const Matrix3d nh_wa = wa * n.transpose() - n.dot(wa) * Matrix3d::Identity();
-  const Matrix3d nh_wb = wb * n.transpose() - n.dot(wb) * Matrix3d::Identity();
-  add_all<3, 3>(f, Dl * Jl_inv + aa + 0.5 * L * nh_wa, ab - Dl * Jr_inv, abT - Dr * Jl_inv,
-                Dr * Jr_inv + bb + 0.5 * L * nh_wb);
+  const M3 nh_wa = outer(load3(wa), n4) - identity(n.dot(wa));
+  const M3 nh_wb = outer(load3(wb), n4) - identity(n.dot(wb));
+  const ElementBlocks& f = *full;
+  add_blocks(*f.aa, xx, Ra_nh - x_a, nh_Ra - x_aT, Dl * Jl_inv + aa + (0.5 * L) * nh_wa);
+  add_blocks(*f.ab, -xx, Rb_nh - x_b, x_aT - nh_Ra, ab - Dl * Jr_inv);
+  add_blocks(*f.ba, -xx, x_a - Ra_nh, nh_Rb - x_bT, abT - Dr * Jl_inv);
+  add_blocks(*f.bb, xx, x_b - Rb_nh, x_bT - nh_Rb, Dr * Jr_inv + bb + (0.5 * L) * nh_wb);
   return energy;
 }
 

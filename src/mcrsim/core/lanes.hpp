@@ -1,0 +1,94 @@
+#pragma once
+// Four-lane vectors of doubles for the hot 3x3 and 6x6 kernels (GCC/Clang vector extensions): one AVX2 register
+// in the x86-64-v3 clone of an MCRSIM_KERNEL, two SSE2 registers in the baseline. Eigen's fixed-size products of
+// these shapes stay two lanes wide and spend much of their time moving scalars; here a 3-vector is one register
+// (its fourth lane zero) and a 3x3 matrix three, its columns.
+//
+// Every helper is always inlined: no call passes these vectors by value, so the baseline and AVX2 calling
+// conventions for them never meet. GCC's -Wpsabi note about them is off from here to the end of the including
+// file (it is reported where the vectors are used, not only here).
+#include <Eigen/Core>
+#include <cstring>
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
+#define MCRSIM_LANES_INLINE [[gnu::always_inline]] inline
+
+namespace mcrsim::lanes {
+
+using Lanes4 = double __attribute__((vector_size(32)));
+using Lanes2 = double __attribute__((vector_size(16)));
+
+MCRSIM_LANES_INLINE Lanes4 load3(const Eigen::Vector3d& v) { return Lanes4{v.x(), v.y(), v.z(), 0.0}; }
+
+// A 3x3 matrix by columns; every fourth lane is zero.
+struct M3 {
+  Lanes4 col[3];
+};
+
+MCRSIM_LANES_INLINE M3 load(const Eigen::Matrix3d& m) {
+  M3 r;
+  for (int j = 0; j < 3; ++j) r.col[j] = Lanes4{m(0, j), m(1, j), m(2, j), 0.0};
+  return r;
+}
+MCRSIM_LANES_INLINE M3 identity(double s) { return {{Lanes4{s, 0, 0, 0}, Lanes4{0, s, 0, 0}, Lanes4{0, 0, s, 0}}}; }
+MCRSIM_LANES_INLINE M3 diagonal(const Lanes4& d) {
+  return {{Lanes4{d[0], 0, 0, 0}, Lanes4{0, d[1], 0, 0}, Lanes4{0, 0, d[2], 0}}};
+}
+// hat(v) x = v x x
+MCRSIM_LANES_INLINE M3 hat(const Lanes4& v) {
+  return {{Lanes4{0.0, v[2], -v[1], 0.0}, Lanes4{-v[2], 0.0, v[0], 0.0}, Lanes4{v[1], -v[0], 0.0, 0.0}}};
+}
+// a b^T
+MCRSIM_LANES_INLINE M3 outer(const Lanes4& a, const Lanes4& b) { return {{a * b[0], a * b[1], a * b[2]}}; }
+
+MCRSIM_LANES_INLINE M3 operator+(const M3& a, const M3& b) { return {{a.col[0] + b.col[0], a.col[1] + b.col[1], a.col[2] + b.col[2]}}; }
+MCRSIM_LANES_INLINE M3 operator-(const M3& a, const M3& b) { return {{a.col[0] - b.col[0], a.col[1] - b.col[1], a.col[2] - b.col[2]}}; }
+MCRSIM_LANES_INLINE M3 operator-(const M3& a) { return {{-a.col[0], -a.col[1], -a.col[2]}}; }
+MCRSIM_LANES_INLINE M3 operator*(double s, const M3& a) { return {{s * a.col[0], s * a.col[1], s * a.col[2]}}; }
+MCRSIM_LANES_INLINE M3 operator*(const M3& a, const M3& b) {
+  M3 r;
+  for (int j = 0; j < 3; ++j) r.col[j] = a.col[0] * b.col[j][0] + a.col[1] * b.col[j][1] + a.col[2] * b.col[j][2];
+  return r;
+}
+// diag(d) a: the rows scaled
+MCRSIM_LANES_INLINE M3 scale_rows(const Lanes4& d, const M3& a) { return {{d * a.col[0], d * a.col[1], d * a.col[2]}}; }
+// a diag(d): the columns scaled
+MCRSIM_LANES_INLINE M3 scale_columns(const M3& a, const Lanes4& d) { return {{a.col[0] * d[0], a.col[1] * d[1], a.col[2] * d[2]}}; }
+
+MCRSIM_LANES_INLINE M3 transpose(const M3& a) {
+  const Lanes4 zero{0.0, 0.0, 0.0, 0.0};
+  const Lanes4 t0 = __builtin_shufflevector(a.col[0], a.col[1], 0, 4, 2, 6);
+  const Lanes4 t1 = __builtin_shufflevector(a.col[0], a.col[1], 1, 5, 3, 7);
+  const Lanes4 t2 = __builtin_shufflevector(a.col[2], zero, 0, 4, 2, 6);
+  const Lanes4 t3 = __builtin_shufflevector(a.col[2], zero, 1, 5, 3, 7);
+  return {{__builtin_shufflevector(t0, t2, 0, 1, 4, 5), __builtin_shufflevector(t1, t3, 0, 1, 4, 5),
+           __builtin_shufflevector(t0, t2, 2, 3, 6, 7)}};
+}
+
+// Adds [top; bottom] to the six-row columns `first`, first + 1 and first + 2 of a column-major 6x6 matrix.
+MCRSIM_LANES_INLINE void add_columns(Eigen::Matrix<double, 6, 6>& m, int first, const M3& top, const M3& bottom) {
+  for (int j = 0; j < 3; ++j) {
+    double* column = m.data() + 6 * (first + j);
+    Lanes4 head;
+    Lanes2 tail;
+    std::memcpy(&head, column, sizeof head);
+    std::memcpy(&tail, column + 4, sizeof tail);
+    head += __builtin_shufflevector(top.col[j], bottom.col[j], 0, 1, 2, 4);
+    tail += __builtin_shufflevector(bottom.col[j], bottom.col[j], 1, 2);
+    std::memcpy(column, &head, sizeof head);
+    std::memcpy(column + 4, &tail, sizeof tail);
+  }
+}
+
+// The four 3x3 blocks of a 6x6 matrix, added to it.
+MCRSIM_LANES_INLINE void add_blocks(Eigen::Matrix<double, 6, 6>& m, const M3& b00, const M3& b03, const M3& b30, const M3& b33) {
+  add_columns(m, 0, b00, b30);
+  add_columns(m, 3, b03, b33);
+}
+
+}  // namespace mcrsim::lanes
+
+#undef MCRSIM_LANES_INLINE
