@@ -8,6 +8,7 @@
 // conventions for them never meet. GCC's -Wpsabi note about them is off from here to the end of the including
 // file (it is reported where the vectors are used, not only here).
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstring>
 
 #if defined(__GNUC__) && !defined(__clang__)
@@ -23,6 +24,17 @@ using Lanes2 = double __attribute__((vector_size(16)));
 
 MCRSIM_LANES_INLINE Lanes4 load3(const Eigen::Vector3d& v) { return Lanes4{v.x(), v.y(), v.z(), 0.0}; }
 
+MCRSIM_LANES_INLINE double dot(const Lanes4& a, const Lanes4& b) {
+  const Lanes4 p = a * b;
+  return p[0] + p[1] + p[2];
+}
+MCRSIM_LANES_INLINE Lanes4 cross(const Lanes4& a, const Lanes4& b) {
+  const Lanes4 a_yzx = __builtin_shufflevector(a, a, 1, 2, 0, 3);
+  const Lanes4 b_yzx = __builtin_shufflevector(b, b, 1, 2, 0, 3);
+  const Lanes4 c = a * b_yzx - a_yzx * b;  // the cross product, its components rotated by one
+  return __builtin_shufflevector(c, c, 1, 2, 0, 3);
+}
+
 // A 3x3 matrix by columns; every fourth lane is zero.
 struct M3 {
   Lanes4 col[3];
@@ -32,6 +44,15 @@ MCRSIM_LANES_INLINE M3 load(const Eigen::Matrix3d& m) {
   M3 r;
   for (int j = 0; j < 3; ++j) r.col[j] = Lanes4{m(0, j), m(1, j), m(2, j), 0.0};
   return r;
+}
+// The rotation matrix of a unit quaternion (as Eigen's toRotationMatrix).
+MCRSIM_LANES_INLINE M3 rotation(const Eigen::Quaterniond& q) {
+  const double tx = 2.0 * q.x(), ty = 2.0 * q.y(), tz = 2.0 * q.z();
+  const double twx = tx * q.w(), twy = ty * q.w(), twz = tz * q.w();
+  const double txx = tx * q.x(), txy = ty * q.x(), txz = tz * q.x();
+  const double tyy = ty * q.y(), tyz = tz * q.y(), tzz = tz * q.z();
+  return {{Lanes4{1.0 - (tyy + tzz), txy + twz, txz - twy, 0.0}, Lanes4{txy - twz, 1.0 - (txx + tzz), tyz + twx, 0.0},
+           Lanes4{txz + twy, tyz - twx, 1.0 - (txx + tyy), 0.0}}};
 }
 MCRSIM_LANES_INLINE M3 identity(double s) { return {{Lanes4{s, 0, 0, 0}, Lanes4{0, s, 0, 0}, Lanes4{0, 0, s, 0}}}; }
 MCRSIM_LANES_INLINE M3 diagonal(const Lanes4& d) {
@@ -52,6 +73,9 @@ MCRSIM_LANES_INLINE M3 operator*(const M3& a, const M3& b) {
   M3 r;
   for (int j = 0; j < 3; ++j) r.col[j] = a.col[0] * b.col[j][0] + a.col[1] * b.col[j][1] + a.col[2] * b.col[j][2];
   return r;
+}
+MCRSIM_LANES_INLINE Lanes4 operator*(const M3& a, const Lanes4& v) {
+  return a.col[0] * v[0] + a.col[1] * v[1] + a.col[2] * v[2];
 }
 // diag(d) a: the rows scaled
 MCRSIM_LANES_INLINE M3 scale_rows(const Lanes4& d, const M3& a) { return {{d * a.col[0], d * a.col[1], d * a.col[2]}}; }
@@ -81,6 +105,18 @@ MCRSIM_LANES_INLINE void add_columns(Eigen::Matrix<double, 6, 6>& m, int first, 
     std::memcpy(column, &head, sizeof head);
     std::memcpy(column + 4, &tail, sizeof tail);
   }
+}
+
+// Adds [top; bottom] to a 6-vector.
+MCRSIM_LANES_INLINE void add_halves(Eigen::Matrix<double, 6, 1>& v, const Lanes4& top, const Lanes4& bottom) {
+  Lanes4 head;
+  Lanes2 tail;
+  std::memcpy(&head, v.data(), sizeof head);
+  std::memcpy(&tail, v.data() + 4, sizeof tail);
+  head += __builtin_shufflevector(top, bottom, 0, 1, 2, 4);
+  tail += __builtin_shufflevector(bottom, bottom, 1, 2);
+  std::memcpy(v.data(), &head, sizeof head);
+  std::memcpy(v.data() + 4, &tail, sizeof tail);
 }
 
 // The four 3x3 blocks of a 6x6 matrix, added to it.

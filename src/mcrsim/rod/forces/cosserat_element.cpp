@@ -52,63 +52,60 @@ RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Qu
 }
 
 
-// Flattened: the small fixed-size Eigen kernels are inlined into one body (the same operations, in the same order).
+// Flattened: relative_rotation() is inlined into one body. The arithmetic is in four-lane 3-vectors and 3x3 blocks
+// (lanes.hpp): one register per vector or column.
 MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quaternion<double>& qa, const Vector3d& xb,
                             const Eigen::Quaternion<double>& qb, const ElementProperties& element, Vector6d& ga,
                             Vector6d& gb, const ElementBlocks* full, const ElementBlocks* material) {
+  using namespace lanes;
   const double L = element.rest_length;
-  const Matrix3d Ra = qa.toRotationMatrix();
-  const Matrix3d Rb = qb.toRotationMatrix();
+  const M3 Ra = rotation(qa);
+  const M3 Rb = rotation(qb);
 
   // 1. Curvature and twist from the relative rotation.
   const RelativeRotation relative = relative_rotation(qa, qb);
-  const Vector3d& psi = relative.psi;
   const so3::LogJacobianCoefficients& coef = relative.coef;
-  const Vector3d Kl = element.bend_twist_stiffness / L;  // diagonal of K / L
-  const Vector3d moment = Kl.cwiseProduct(psi);         // K kappa
-  const Vector3d psi_x_m = psi.cross(moment);
-  const Vector3d w = psi.cross(psi_x_m);
+  const Lanes4 psi = load3(relative.psi);
+  const Lanes4 Kl = load3(element.bend_twist_stiffness) / L;  // diagonal of K / L
+  const Lanes4 moment = Kl * psi;                              // K kappa
+  const Lanes4 psi_x_m = cross(psi, moment);
+  const Lanes4 w = cross(psi, psi_x_m);
   // J_r^{-T} m and J_l^{-T} m: the moment pulled back onto each node's rotation increment.
-  const Vector3d Fr = moment - 0.5 * psi_x_m + coef.c * w;
-  const Vector3d Fl = moment + 0.5 * psi_x_m + coef.c * w;
-  double energy = 0.5 * psi.dot(moment);
+  const Lanes4 Fr = moment - 0.5 * psi_x_m + coef.c * w;
+  const Lanes4 Fl = moment + 0.5 * psi_x_m + coef.c * w;
+  const double psi_m = dot(psi, moment);
+  double energy = 0.5 * psi_m;
 
   // 2. Stretch and shear in the mean of the two node frames.
-  const Vector3d d = xb - xa;
-  const Vector3d wa = Ra.transpose() * d / L;
-  const Vector3d wb = Rb.transpose() * d / L;
-  const Vector3d gamma = 0.5 * (wa + wb) - Vector3d::UnitX();
-  const Vector3d& Cs = element.stretch_shear_stiffness;
-  const Vector3d n = Cs.cwiseProduct(gamma);
-  const Matrix3d P = 0.5 * (Ra + Rb);
-  energy += 0.5 * L * gamma.dot(n);
-  const Vector3d Pn = P * n;
-  ga.head<3>() -= Pn;
-  gb.head<3>() += Pn;
-  ga.tail<3>() -= Fl + 0.5 * L * wa.cross(n);
-  gb.tail<3>() += Fr - 0.5 * L * wb.cross(n);
+  const Lanes4 d = load3(xb) - load3(xa);
+  const Lanes4 wa = (transpose(Ra) * d) / L;
+  const Lanes4 wb = (transpose(Rb) * d) / L;
+  const Lanes4 gamma = 0.5 * (wa + wb) - Lanes4{1.0, 0.0, 0.0, 0.0};
+  const Lanes4 C = load3(element.stretch_shear_stiffness);
+  const Lanes4 n = C * gamma;
+  const M3 P = 0.5 * (Ra + Rb);
+  energy += 0.5 * L * dot(gamma, n);
+  const Lanes4 Pn = P * n;
+  add_halves(ga, -Pn, -(Fl + 0.5 * L * cross(wa, n)));
+  add_halves(gb, Pn, Fr - 0.5 * L * cross(wb, n));
   if (!full && !material) return energy;
 
   // 3. Tangent of the bending part: D = d(J^{-T} K psi / L)/d psi, then the chain rule through
   //    d psi / d delta_b = J_r^{-1}, d psi / d delta_a = -J_l^{-1}. Note J_r^{-T} = J_l^{-1}.
-  // The tangents are written in four-lane 3x3 blocks (lanes.hpp): one register per column.
-  using namespace lanes;
-  const Lanes4 p4 = load3(psi);
-  const Lanes4 Kl4 = load3(Kl);
-  const M3 h = hat(p4);
-  const M3 h2 = outer(p4, p4) - identity(psi.squaredNorm());  // hat(psi)^2
+  const double psi2 = dot(psi, psi);
+  const M3 h = hat(psi);
+  const M3 h2 = outer(psi, psi) - identity(psi2);  // hat(psi)^2
   const M3 Jr_inv = identity(1.0) + 0.5 * h + coef.c * h2;
   const M3 Jl_inv = identity(1.0) - 0.5 * h + coef.c * h2;
 
   // 4. Tangent of the stretch-shear part: material part L B^T C B (the same in both tangents), with
   // d gamma / d(x_a, delta_a, x_b, delta_b) = [-P^T/L, hat(wa)/2, P^T/L, hat(wb)/2] and hat(w)^T = -hat(w).
-  const Lanes4 C4 = load3(Cs);
-  const M3 P_L = (1.0 / L) * load(P);              // (dgamma/dx_b)^T
-  const M3 CP = scale_rows(C4, transpose(load(P)));  // L C dgamma/dx_b
-  const M3 Ba = hat(0.5 * load3(wa));
-  const M3 Bb = hat(0.5 * load3(wb));
-  const M3 CBa = L * scale_rows(C4, Ba);  // L C dgamma/ddelta_a
-  const M3 CBb = L * scale_rows(C4, Bb);
+  const M3 P_L = (1.0 / L) * P;              // (dgamma/dx_b)^T
+  const M3 CP = scale_rows(C, transpose(P));  // L C dgamma/dx_b
+  const M3 Ba = hat(0.5 * wa);
+  const M3 Bb = hat(0.5 * wb);
+  const M3 CBa = L * scale_rows(C, Ba);  // L C dgamma/ddelta_a
+  const M3 CBb = L * scale_rows(C, Bb);
   const M3 xx = P_L * CP;
   const M3 x_a = P_L * CBa;  // (dgamma/dx_b)^T L C (dgamma/ddelta_a)
   const M3 x_b = P_L * CBb;
@@ -121,8 +118,8 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
 
   if (material) {
     // Material part of the bending tangent: the moment's change through psi only, J^{-T} (K/L) J^{-1}.
-    const M3 Dr = scale_columns(Jl_inv, Kl4);  // J_r^{-T} K/L
-    const M3 Dl = scale_columns(Jr_inv, Kl4);  // J_l^{-T} K/L
+    const M3 Dr = scale_columns(Jl_inv, Kl);  // J_r^{-T} K/L
+    const M3 Dl = scale_columns(Jr_inv, Kl);  // J_l^{-T} K/L
     const ElementBlocks& m = *material;
     add_blocks(*m.aa, xx, -x_a, -x_aT, Dl * Jl_inv + aa);
     add_blocks(*m.ab, -xx, -x_b, x_aT, ab - Dl * Jr_inv);
@@ -132,24 +129,22 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
   if (!full) return energy;
 
   // Exact bending tangent (material plus geometric).
-  const Lanes4 m4 = load3(moment);
-  const M3 KlM = diagonal(Kl4);
-  const M3 dw = outer(p4, 2.0 * m4) + identity(psi.dot(moment)) - psi.squaredNorm() * KlM - 2.0 * outer(m4, p4);
-  const M3 common = KlM + outer(coef.dc_over_theta * load3(w), p4) + coef.c * dw;
-  const M3 d_cross = scale_columns(h, Kl4) - hat(m4);  // d(psi x m)/d psi
+  const M3 KlM = diagonal(Kl);
+  const M3 dw = outer(psi, 2.0 * moment) + identity(psi_m) - psi2 * KlM - 2.0 * outer(moment, psi);
+  const M3 common = KlM + outer(coef.dc_over_theta * w, psi) + coef.c * dw;
+  const M3 d_cross = scale_columns(h, Kl) - hat(moment);  // d(psi x m)/d psi
   const M3 Dr = common - 0.5 * d_cross;
   const M3 Dl = common + 0.5 * d_cross;
 
   // Geometric part of the stretch-shear tangent at fixed n.
-  const Lanes4 n4 = load3(n);
-  const M3 nh = hat(n4);
-  const M3 Ra_nh = 0.5 * (load(Ra) * nh);
-  const M3 Rb_nh = 0.5 * (load(Rb) * nh);
+  const M3 nh = hat(n);
+  const M3 Ra_nh = 0.5 * (Ra * nh);
+  const M3 Rb_nh = 0.5 * (Rb * nh);
   const M3 nh_Ra = transpose(Ra_nh);  // (R nh)^T = -nh R^T: the sign is folded in below
   const M3 nh_Rb = transpose(Rb_nh);
   // hat(n) hat(w) = w n^T - (n . w) I
-  const M3 nh_wa = outer(load3(wa), n4) - identity(n.dot(wa));
-  const M3 nh_wb = outer(load3(wb), n4) - identity(n.dot(wb));
+  const M3 nh_wa = outer(wa, n) - identity(dot(n, wa));
+  const M3 nh_wb = outer(wb, n) - identity(dot(n, wb));
   const ElementBlocks& f = *full;
   add_blocks(*f.aa, xx, Ra_nh - x_a, nh_Ra - x_aT, Dl * Jl_inv + aa + (0.5 * L) * nh_wa);
   add_blocks(*f.ab, -xx, Rb_nh - x_b, x_aT - nh_Ra, ab - Dl * Jr_inv);
