@@ -19,8 +19,10 @@
 
 namespace mcrsim::lanes {
 
-using Lanes4 = double __attribute__((vector_size(32)));
-using Lanes2 = double __attribute__((vector_size(16)));
+// Aligned as double: they may live anywhere a double may (in std::vector, in Eigen's storage); the loads and
+// stores are then the unaligned forms, which cost the same on aligned data.
+using Lanes4 = double __attribute__((vector_size(32), aligned(8)));
+using Lanes2 = double __attribute__((vector_size(16), aligned(8)));
 
 MCRSIM_LANES_INLINE Lanes4 load3(const Eigen::Vector3d& v) { return Lanes4{v.x(), v.y(), v.z(), 0.0}; }
 

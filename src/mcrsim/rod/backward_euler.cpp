@@ -7,6 +7,7 @@
 
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/core/kernel.hpp"
+#include "mcrsim/core/lanes.hpp"
 #include "mcrsim/core/so3.hpp"
 #include "mcrsim/rod/forces/cosserat_element.hpp"
 #include "mcrsim/rod/forces/magnetic_dipole.hpp"
@@ -188,10 +189,12 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
                          damping ? &material : nullptr);
   }
 
-  // 2. Inertia and mass-proportional damping; velocities of the backward Euler step.
+  // 2. Inertia and mass-proportional damping; velocities of the backward Euler step. The blocks are formed in
+  // four-lane 3x3 blocks (lanes.hpp).
+  using lanes::M3;
   const double h = dt;
   const double alpha = settings_.rayleigh_mass;
-  thread_local std::vector<Matrix3d> velocity_jacobian;  // d omega / d delta, times h
+  thread_local std::vector<M3> velocity_jacobian;  // d omega / d delta, times h
   velocity_jacobian.resize(un);
   for (std::size_t i = 0; i < ufirst; ++i) velocity_[i].setZero();
   for (std::size_t i = ufirst; i < un; ++i) {
@@ -210,11 +213,16 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
     residual[i].tail<3>() += J.cwiseProduct(w - start.angular_velocity[i]) / h + w.cross(Jw) + alpha * Jw;
     if (!with_matrix) continue;
 
-    const Matrix3d hp = so3::hat(psi);
-    velocity_jacobian[i] = Matrix3d::Identity() + 0.5 * hp + relative.coef.c * hp * hp;  // J_r^{-1}(psi)
-    matrix.diag(static_cast<int>(i)).topLeftCorner<3, 3>() += m * (1.0 / (h * h) + alpha / h) * Matrix3d::Identity();
-    const Matrix3d dres_dw = Matrix3d(J.asDiagonal()) * (1.0 / h + alpha) + so3::hat(w) * J.asDiagonal() - so3::hat(Jw);
-    matrix.diag(static_cast<int>(i)).bottomRightCorner<3, 3>() += dres_dw * velocity_jacobian[i] / h;
+    const lanes::Lanes4 p4 = lanes::load3(psi);
+    const M3 hp = lanes::hat(p4);
+    const M3 hp2 = lanes::outer(p4, p4) - lanes::identity(psi.squaredNorm());
+    velocity_jacobian[i] = lanes::identity(1.0) + 0.5 * hp + relative.coef.c * hp2;  // J_r^{-1}(psi)
+    const lanes::Lanes4 J4 = lanes::load3(J);
+    const M3 dres_dw = lanes::diagonal((1.0 / h + alpha) * J4) + lanes::scale_columns(lanes::hat(lanes::load3(w)), J4) -
+                       lanes::hat(lanes::load3(Jw));
+    const M3 zero = lanes::identity(0.0);
+    lanes::add_blocks(matrix.diag(static_cast<int>(i)), lanes::identity(m * (1.0 / (h * h) + alpha / h)), zero, zero,
+                      (1.0 / h) * (dres_dw * velocity_jacobian[i]));
   }
 
   // 3. Stiffness-proportional damping: beta K u.
@@ -225,20 +233,20 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
     // d(beta K u)/dq: beta K / h on translations, beta K J_r^{-1} / h on rotation increments.
     const double bh = beta / h;
     if (with_matrix) {
-      for (std::size_t j = ufirst; j < un; ++j) velocity_jacobian[j] *= bh;
+      for (std::size_t j = ufirst; j < un; ++j) velocity_jacobian[j] = bh * velocity_jacobian[j];
     }
-    // out += [bh K_left, K_right V_j], on the column-major entries with fixed bounds: the compiler widens the
-    // six-row columns to vector operations (Eigen's products of this shape stay two lanes wide).
+    // out += [bh K_left, K_right V_j], on the column-major entries: the compiler widens the six-row columns to
+    // vector operations (Eigen's products of this shape stay two lanes wide).
     auto add_scaled = [&](Matrix6d& out_, const Matrix6d& k_, std::size_t j) {
       double* out = out_.data();
       const double* k = k_.data();
-      const double* v = velocity_jacobian[j].data();
+      const M3& v = velocity_jacobian[j];
       for (int i = 0; i < 18; ++i) out[i] += bh * k[i];
       for (int c = 0; c < 3; ++c) {
         double sum[6];
         for (int i = 0; i < 6; ++i) sum[i] = out[18 + 6 * c + i];
         for (int l = 0; l < 3; ++l) {
-          const double f = v[3 * c + l];
+          const double f = v.col[c][l];
           for (int i = 0; i < 6; ++i) sum[i] += k[18 + 6 * l + i] * f;
         }
         for (int i = 0; i < 6; ++i) out[18 + 6 * c + i] = sum[i];
