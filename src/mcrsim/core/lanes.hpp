@@ -121,6 +121,23 @@ MCRSIM_LANES_INLINE void add_halves(Eigen::Matrix<double, 6, 1>& v, const Lanes4
   std::memcpy(v.data() + 4, &tail, sizeof tail);
 }
 
+// Writes [top; bottom] into the six-row columns `first`, first + 1 and first + 2 of a column-major 6x6 matrix.
+MCRSIM_LANES_INLINE void set_columns(Eigen::Matrix<double, 6, 6>& m, int first, const M3& top, const M3& bottom) {
+  for (int j = 0; j < 3; ++j) {
+    double* column = m.data() + 6 * (first + j);
+    const Lanes4 head = __builtin_shufflevector(top.col[j], bottom.col[j], 0, 1, 2, 4);
+    const Lanes2 tail = __builtin_shufflevector(bottom.col[j], bottom.col[j], 1, 2);
+    std::memcpy(column, &head, sizeof head);
+    std::memcpy(column + 4, &tail, sizeof tail);
+  }
+}
+
+// A 6x6 matrix from its four 3x3 blocks.
+MCRSIM_LANES_INLINE void set_blocks(Eigen::Matrix<double, 6, 6>& m, const M3& b00, const M3& b03, const M3& b30, const M3& b33) {
+  set_columns(m, 0, b00, b30);
+  set_columns(m, 3, b03, b33);
+}
+
 // The four 3x3 blocks of a 6x6 matrix, added to it.
 MCRSIM_LANES_INLINE void add_blocks(Eigen::Matrix<double, 6, 6>& m, const M3& b00, const M3& b03, const M3& b30, const M3& b33) {
   add_columns(m, 0, b00, b30);

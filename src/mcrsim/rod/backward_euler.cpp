@@ -170,20 +170,15 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
   // indefinite), its derivative is exact, and it vanishes for rigid motions.
   const bool damping = store_damping && settings_.rayleigh_stiffness > 0.0;
   if (damping) damping_.set_first(first);
-  // The blocks are zeroed element by element, just before the element adds to them: one pass over the matrix.
-  auto clear = [](BlockTridiagonal& m, int e) {
-    m.upper(e).setZero();
-    m.lower(e + 1).setZero();
-    m.diag(e + 1).setZero();
-  };
+  // Element e is the first to contribute to blocks (e, e+1), (e+1, e) and (e+1, e+1): it writes them, and only
+  // the first diagonal block is zeroed.
   if (with_matrix) matrix.diag(first).setZero();
   if (damping) damping_.diag(first).setZero();
   for (int e = first; e + 1 < n; ++e) {
     const auto a = static_cast<std::size_t>(e);
-    if (with_matrix) clear(matrix, e);
-    if (damping) clear(damping_, e);
-    const ElementBlocks full{&matrix.diag(e), &matrix.upper(e), &matrix.lower(e + 1), &matrix.diag(e + 1)};
-    const ElementBlocks material{&damping_.diag(e), &damping_.upper(e), &damping_.lower(e + 1), &damping_.diag(e + 1)};
+    const ElementBlocks full{&matrix.diag(e), &matrix.upper(e), &matrix.lower(e + 1), &matrix.diag(e + 1), true};
+    const ElementBlocks material{&damping_.diag(e), &damping_.upper(e), &damping_.lower(e + 1), &damping_.diag(e + 1),
+                                 true};
     add_cosserat_element(trial.position[a], trial.orientation[a], trial.position[a + 1], trial.orientation[a + 1],
                          rod_.elements[a], residual[a], residual[a + 1], with_matrix ? &full : nullptr,
                          damping ? &material : nullptr);

@@ -8,6 +8,25 @@
 
 namespace mcrsim {
 
+namespace {
+
+// The element's four 6x6 blocks, each from its four 3x3 blocks, into `out` (added, or written, see ElementBlocks).
+void put(const ElementBlocks& out, const lanes::M3 (&aa)[4], const lanes::M3 (&ab)[4], const lanes::M3 (&ba)[4],
+         const lanes::M3 (&bb)[4]) {
+  lanes::add_blocks(*out.aa, aa[0], aa[1], aa[2], aa[3]);
+  if (out.overwrite) {
+    lanes::set_blocks(*out.ab, ab[0], ab[1], ab[2], ab[3]);
+    lanes::set_blocks(*out.ba, ba[0], ba[1], ba[2], ba[3]);
+    lanes::set_blocks(*out.bb, bb[0], bb[1], bb[2], bb[3]);
+  } else {
+    lanes::add_blocks(*out.ab, ab[0], ab[1], ab[2], ab[3]);
+    lanes::add_blocks(*out.ba, ba[0], ba[1], ba[2], ba[3]);
+    lanes::add_blocks(*out.bb, bb[0], bb[1], bb[2], bb[3]);
+  }
+}
+
+}  // namespace
+
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
@@ -120,11 +139,8 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
     // Material part of the bending tangent: the moment's change through psi only, J^{-T} (K/L) J^{-1}.
     const M3 Dr = scale_columns(Jl_inv, Kl);  // J_r^{-T} K/L
     const M3 Dl = scale_columns(Jr_inv, Kl);  // J_l^{-T} K/L
-    const ElementBlocks& m = *material;
-    add_blocks(*m.aa, xx, -x_a, -x_aT, Dl * Jl_inv + aa);
-    add_blocks(*m.ab, -xx, -x_b, x_aT, ab - Dl * Jr_inv);
-    add_blocks(*m.ba, -xx, x_a, -x_bT, abT - Dr * Jl_inv);
-    add_blocks(*m.bb, xx, x_b, x_bT, Dr * Jr_inv + bb);
+    put(*material, {xx, -x_a, -x_aT, Dl * Jl_inv + aa}, {-xx, -x_b, x_aT, ab - Dl * Jr_inv},
+        {-xx, x_a, -x_bT, abT - Dr * Jl_inv}, {xx, x_b, x_bT, Dr * Jr_inv + bb});
   }
   if (!full) return energy;
 
@@ -145,11 +161,9 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
   // hat(n) hat(w) = w n^T - (n . w) I
   const M3 nh_wa = outer(wa, n) - identity(dot(n, wa));
   const M3 nh_wb = outer(wb, n) - identity(dot(n, wb));
-  const ElementBlocks& f = *full;
-  add_blocks(*f.aa, xx, Ra_nh - x_a, nh_Ra - x_aT, Dl * Jl_inv + aa + (0.5 * L) * nh_wa);
-  add_blocks(*f.ab, -xx, Rb_nh - x_b, x_aT - nh_Ra, ab - Dl * Jr_inv);
-  add_blocks(*f.ba, -xx, x_a - Ra_nh, nh_Rb - x_bT, abT - Dr * Jl_inv);
-  add_blocks(*f.bb, xx, x_b - Rb_nh, x_bT - nh_Rb, Dr * Jr_inv + bb + (0.5 * L) * nh_wb);
+  put(*full, {xx, Ra_nh - x_a, nh_Ra - x_aT, Dl * Jl_inv + aa + (0.5 * L) * nh_wa},
+      {-xx, Rb_nh - x_b, x_aT - nh_Ra, ab - Dl * Jr_inv}, {-xx, x_a - Ra_nh, nh_Rb - x_bT, abT - Dr * Jl_inv},
+      {xx, x_b - Rb_nh, x_bT - nh_Rb, Dr * Jr_inv + bb + (0.5 * L) * nh_wb});
   return energy;
 }
 

@@ -41,12 +41,15 @@ enum class Tangent {
 ElementForces cosserat_element(const Eigen::Vector3d& xa, const Eigen::Quaterniond& qa, const Eigen::Vector3d& xb,
                                const Eigen::Quaterniond& qb, const ElementProperties& element, Tangent tangent);
 
-// The four 6x6 blocks an element adds to a block-tridiagonal matrix: (a,a), (a,b), (b,a), (b,b).
+// The four 6x6 blocks an element adds to a block-tridiagonal matrix: (a,a), (a,b), (b,a), (b,b). With
+// `overwrite`, the element is the first to contribute to (a,b), (b,a) and (b,b), as in an assembly running from
+// node a = 0 up: it writes them instead of adding to them, so that they need no zeroing first.
 struct ElementBlocks {
   Matrix6d* aa;
   Matrix6d* ab;
   Matrix6d* ba;
   Matrix6d* bb;
+  bool overwrite = false;
 };
 
 // The same element, accumulated in place (the assembly kernel): adds the gradient to ga and gb, the exact
