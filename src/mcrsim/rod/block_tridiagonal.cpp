@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "mcrsim/core/kernel.hpp"
 #include "mcrsim/core/lanes.hpp"
@@ -12,63 +13,40 @@ namespace {
 
 using lanes::Lanes4;
 
-// The 6x6 kernels below work on the column-major entries of the blocks with fixed loop bounds and sums kept in
-// local arrays, so that the compiler unrolls them into whole-column vector operations (four and two lanes in the
-// AVX2 clone); Eigen's fixed-size products of this size stay two lanes wide.
+// The 6x6 kernels below work on the column-major entries of the blocks in four-lane vectors (lanes.hpp): Eigen's
+// fixed-size products of this size stay two lanes wide.
 
-// c -= a * b
-inline void subtract_product(const Matrix6d& a_, const Matrix6d& b_, Matrix6d& c_) {
-  const double* a = a_.data();
-  const double* b = b_.data();
-  double* c = c_.data();
-  for (int j = 0; j < 6; ++j) {
-    double sum[6];
-    for (int i = 0; i < 6; ++i) sum[i] = c[6 * j + i];
-    for (int k = 0; k < 6; ++k) {
-      const double bkj = b[6 * j + k];
-      for (int i = 0; i < 6; ++i) sum[i] -= a[6 * k + i] * bkj;
-    }
-    for (int i = 0; i < 6; ++i) c[6 * j + i] = sum[i];
-  }
+// A 6-vector in two registers: rows 0-3 and rows 4-5.
+struct Lanes6 {
+  Lanes4 head;
+  lanes::Lanes2 tail;
+};
+
+Lanes6 load(const double* v) {
+  Lanes6 r;
+  std::memcpy(&r.head, v, sizeof r.head);
+  std::memcpy(&r.tail, v + 4, sizeof r.tail);
+  return r;
 }
-
-// c = a * b
-inline void product(const Matrix6d& a_, const Matrix6d& b_, Matrix6d& c_) {
-  const double* a = a_.data();
-  const double* b = b_.data();
-  double* c = c_.data();
-  for (int j = 0; j < 6; ++j) {
-    double sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    for (int k = 0; k < 6; ++k) {
-      const double bkj = b[6 * j + k];
-      for (int i = 0; i < 6; ++i) sum[i] += a[6 * k + i] * bkj;
-    }
-    for (int i = 0; i < 6; ++i) c[6 * j + i] = sum[i];
-  }
+void store(const Lanes6& r, double* v) {
+  std::memcpy(v, &r.head, sizeof r.head);
+  std::memcpy(v + 4, &r.tail, sizeof r.tail);
 }
+Lanes6 operator+(const Lanes6& a, const Lanes6& b) { return {a.head + b.head, a.tail + b.tail}; }
+Lanes6 operator-(const Lanes6& a, const Lanes6& b) { return {a.head - b.head, a.tail - b.tail}; }
 
-// y = a * x (y += a * x when `accumulate`)
-inline void multiply_add(const Matrix6d& a_, const Vector6d& x, Vector6d& y, bool accumulate) {
+// a x, the six column products summed pairwise: the solves' sweeps are chains of these products, and a pairwise
+// sum halves the chain's length against a running one.
+Lanes6 times(const Matrix6d& a_, const Lanes6& x) {
   const double* a = a_.data();
-  double sum[6];
-  for (int i = 0; i < 6; ++i) sum[i] = accumulate ? y[i] : 0.0;
-  for (int k = 0; k < 6; ++k) {
-    const double xk = x[k];
-    for (int i = 0; i < 6; ++i) sum[i] += a[6 * k + i] * xk;
+  const double xs[6] = {x.head[0], x.head[1], x.head[2], x.head[3], x.tail[0], x.tail[1]};
+  Lanes6 pair[3];
+  for (int k = 0; k < 3; ++k) {
+    const Lanes6 c0 = load(a + 12 * k);
+    const Lanes6 c1 = load(a + 12 * k + 6);
+    pair[k] = {c0.head * xs[2 * k] + c1.head * xs[2 * k + 1], c0.tail * xs[2 * k] + c1.tail * xs[2 * k + 1]};
   }
-  for (int i = 0; i < 6; ++i) y[i] = sum[i];
-}
-
-// y -= a * x
-inline void multiply_subtract(const Matrix6d& a_, const Vector6d& x, Vector6d& y) {
-  const double* a = a_.data();
-  double sum[6];
-  for (int i = 0; i < 6; ++i) sum[i] = y[i];
-  for (int k = 0; k < 6; ++k) {
-    const double xk = x[k];
-    for (int i = 0; i < 6; ++i) sum[i] -= a[6 * k + i] * xk;
-  }
-  for (int i = 0; i < 6; ++i) y[i] = sum[i];
+  return {(pair[0].head + pair[1].head) + pair[2].head, (pair[0].tail + pair[1].tail) + pair[2].tail};
 }
 
 // One row of the augmented matrix of invert(): twelve entries.
@@ -94,6 +72,14 @@ bool gauss_jordan_step(Row12 (&w)[6], double tiny) {
     for (int c = 0; c < 3; ++c) w[i].part[c] -= f * w[K].part[c];
   }
   return true;
+}
+
+// c -= a b and c = a b, column by column.
+void subtract_product(const Matrix6d& a, const Matrix6d& b, Matrix6d& c) {
+  for (int j = 0; j < 6; ++j) store(load(c.data() + 6 * j) - times(a, load(b.data() + 6 * j)), c.data() + 6 * j);
+}
+void product(const Matrix6d& a, const Matrix6d& b, Matrix6d& c) {
+  for (int j = 0; j < 6; ++j) store(times(a, load(b.data() + 6 * j)), c.data() + 6 * j);
 }
 
 // Inverse of a 6x6 block by Gauss-Jordan elimination with partial pivoting on [A^T | I]: the column-major
@@ -151,9 +137,10 @@ MCRSIM_KERNEL void BlockTridiagonal::multiply(const std::vector<Vector6d>& x, st
   y.resize(n);
   for (std::size_t i = 0; i < first; ++i) y[i].setZero();
   for (std::size_t i = first; i < n; ++i) {
-    multiply_add(diag_[i], x[i], y[i], false);
-    if (i > first) multiply_add(lower_[i], x[i - 1], y[i], true);
-    if (i + 1 < n) multiply_add(upper_[i], x[i + 1], y[i], true);
+    Lanes6 sum = times(diag_[i], load(x[i].data()));
+    if (i > first) sum = sum + times(lower_[i], load(x[i - 1].data()));
+    if (i + 1 < n) sum = sum + times(upper_[i], load(x[i + 1].data()));
+    store(sum, y[i].data());
   }
 }
 
@@ -190,15 +177,22 @@ MCRSIM_KERNEL void BlockTridiagonal::solve_from(std::vector<Vector6d>& b, int ne
   const std::size_t n = diag_.size();
   const auto low = static_cast<std::size_t>(std::max(needed, first_));
   const auto start = std::max(low, static_cast<std::size_t>(nonzero));
+  if (n == 0) return;
   // Below `start` the right-hand side is zero, and so is the forward sweep's result: it starts at `start` as if
   // that row had no lower coupling.
-  Vector6d rhs;
+  // Each node's result stays in registers for the next.
+  Lanes6 previous{};
   for (std::size_t i = start; i < n; ++i) {
-    rhs = b[i];
-    if (i > start) multiply_subtract(lower_[i], b[i - 1], rhs);
-    multiply_add(inverse_[i], rhs, b[i], false);
+    Lanes6 rhs = load(b[i].data());
+    if (i > start) rhs = rhs - times(lower_[i], previous);
+    previous = times(inverse_[i], rhs);
+    store(previous, b[i].data());
   }
-  for (std::size_t i = n - 1; i-- > low;) multiply_subtract(coupling_[i], b[i + 1], b[i]);
+  Lanes6 next = load(b[n - 1].data());
+  for (std::size_t i = n - 1; i-- > low;) {
+    next = load(b[i].data()) - times(coupling_[i], next);
+    store(next, b[i].data());
+  }
 }
 
 }  // namespace mcrsim
