@@ -74,38 +74,42 @@ bool gauss_jordan_step(Row12 (&w)[6], double tiny) {
   return true;
 }
 
-// c -= a b and c = a b, column by column.
-void subtract_product(const Matrix6d& a, const Matrix6d& b, Matrix6d& c) {
-  for (int j = 0; j < 6; ++j) store(load(c.data() + 6 * j) - times(a, load(b.data() + 6 * j)), c.data() + 6 * j);
-}
+// c = a b, column by column.
 void product(const Matrix6d& a, const Matrix6d& b, Matrix6d& c) {
   for (int j = 0; j < 6; ++j) store(times(a, load(b.data() + 6 * j)), c.data() + 6 * j);
 }
 
-// Inverse of a 6x6 block by Gauss-Jordan elimination with partial pivoting on [A^T | I]: the column-major
-// entries of A are the row-major entries of A^T, and the row-major entries of (A^T)^{-1} that it leaves on the
-// right are those of A^{-1} column-major. False when a pivot is zero, not finite, or below 1e-14 of the block's
-// largest entry.
-bool invert(const Matrix6d& a_, Matrix6d& inverse) {
-  const double* a = a_.data();
-  double scale = 0.0;
-  for (int i = 0; i < 36; ++i) scale = std::max(scale, std::abs(a[i]));
+// Inverse of a 6x6 block, given by its columns, by Gauss-Jordan elimination with partial pivoting on [A^T | I]:
+// the columns of A are the rows of A^T, and the rows of (A^T)^{-1} that it leaves on the right are the columns of
+// A^{-1}. False when a pivot is zero, not finite, or below 1e-14 of the block's largest entry.
+bool invert(const Lanes6 (&a)[6], Matrix6d& inverse) {
+  // The largest magnitude as a tree of four-lane maxima (a running maximum is a long dependency chain). A NaN
+  // entry is passed over, as by std::max; the elimination then meets it.
+  auto larger = [](const Lanes4& x, const Lanes4& y) { return x > y ? x : y; };
+  auto magnitude = [](const Lanes4& x) { return x < 0.0 ? -x : x; };
+  Lanes4 m[6];
+  for (int j = 0; j < 6; ++j) {
+    const Lanes4 tail{a[j].tail[0], a[j].tail[1], 0.0, 0.0};
+    m[j] = larger(magnitude(a[j].head), magnitude(tail));
+  }
+  const Lanes4 all = larger(larger(larger(m[0], m[1]), larger(m[2], m[3])), larger(m[4], m[5]));
+  const double scale = std::max(std::max(all[0], all[1]), std::max(all[2], all[3]));
   if (!(scale > 0.0) || !std::isfinite(scale)) return false;
   const double tiny = 1e-14 * scale;
   Row12 w[6];
   for (int i = 0; i < 6; ++i) {
-    const double* r = a + 6 * i;
-    w[i].part[0] = Lanes4{r[0], r[1], r[2], r[3]};
-    w[i].part[1] = Lanes4{r[4], r[5], i == 0 ? 1.0 : 0.0, i == 1 ? 1.0 : 0.0};
+    w[i].part[0] = a[i].head;
+    w[i].part[1] = Lanes4{a[i].tail[0], a[i].tail[1], i == 0 ? 1.0 : 0.0, i == 1 ? 1.0 : 0.0};
     w[i].part[2] = Lanes4{i == 2 ? 1.0 : 0.0, i == 3 ? 1.0 : 0.0, i == 4 ? 1.0 : 0.0, i == 5 ? 1.0 : 0.0};
   }
   if (!(gauss_jordan_step<0>(w, tiny) && gauss_jordan_step<1>(w, tiny) && gauss_jordan_step<2>(w, tiny) &&
         gauss_jordan_step<3>(w, tiny) && gauss_jordan_step<4>(w, tiny) && gauss_jordan_step<5>(w, tiny))) {
     return false;
   }
-  double* out = inverse.data();
   for (int i = 0; i < 6; ++i) {
-    for (int j = 0; j < 6; ++j) out[6 * i + j] = w[i][6 + j];
+    const Lanes6 column{__builtin_shufflevector(w[i].part[1], w[i].part[2], 2, 3, 4, 5),
+                        __builtin_shufflevector(w[i].part[2], w[i].part[2], 2, 3)};
+    store(column, inverse.data() + 6 * i);
   }
   return true;
 }
@@ -157,10 +161,12 @@ void BlockTridiagonal::fix_node(int node) {
 MCRSIM_KERNEL bool BlockTridiagonal::factor() {
   const std::size_t n = diag_.size();
   const auto first = static_cast<std::size_t>(first_);
-  Matrix6d pivot;
+  Lanes6 pivot[6];  // by columns
   for (std::size_t i = first; i < n; ++i) {
-    pivot = diag_[i];
-    if (i > first) subtract_product(lower_[i], coupling_[i - 1], pivot);
+    for (int j = 0; j < 6; ++j) {
+      pivot[j] = load(diag_[i].data() + 6 * j);
+      if (i > first) pivot[j] = pivot[j] - times(lower_[i], load(coupling_[i - 1].data() + 6 * j));
+    }
     if (!invert(pivot, inverse_[i])) return false;
     if (i + 1 < n) product(inverse_[i], upper_[i], coupling_[i]);
   }
