@@ -8,7 +8,7 @@ Quaterniond exp(const Vector3d& v) {
   const double theta = v.norm();
   const double half = 0.5 * theta;
   // sin(theta/2)/theta, with its series below 1e-4 where the quotient loses digits.
-  const double s = theta < 1e-4 ? 0.5 - theta * theta / 48.0 : std::sin(half) / theta;
+  const double s = theta < 1e-4 ? 0.5 - theta * theta * (1.0 / 48.0) : std::sin(half) / theta;
   return Quaterniond(std::cos(half), s * v.x(), s * v.y(), s * v.z());
 }
 
@@ -23,12 +23,8 @@ Vector3d log(const Quaterniond& q_in) {
   return scale * u;
 }
 
-LogJacobianCoefficients log_jacobian_coefficients(double theta) {
+LogJacobianCoefficients log_jacobian_coefficients_closed_form(double theta) {
   const double t2 = theta * theta;
-  if (theta < 0.05) {
-    return {1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0 + t2 * t2 * t2 / 1209600.0,
-            1.0 / 360.0 + t2 / 7560.0 + t2 * t2 / 201600.0};
-  }
   const double cot_half = 1.0 / std::tan(0.5 * theta);
   const double sin_half = std::sin(0.5 * theta);
   const double c = 1.0 / t2 - cot_half / (2.0 * theta);

@@ -27,7 +27,17 @@ struct LogJacobianCoefficients {
   double c;
   double dc_over_theta;
 };
-LogJacobianCoefficients log_jacobian_coefficients(double theta);
+// Below 0.05 rad (most elements and most per-step node rotations) their series, inline and with constant
+// reciprocals (multiplications, not divisions); above, the closed forms.
+LogJacobianCoefficients log_jacobian_coefficients_closed_form(double theta);
+inline LogJacobianCoefficients log_jacobian_coefficients(double theta) {
+  if (theta < 0.05) {
+    const double t2 = theta * theta;
+    return {1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0))),
+            1.0 / 360.0 + t2 * (1.0 / 7560.0 + t2 * (1.0 / 201600.0))};
+  }
+  return log_jacobian_coefficients_closed_form(theta);
+}
 
 // d log(exp(psi) exp(delta)) / d delta at delta = 0.
 Matrix3d right_jacobian_inverse(const Vector3d& psi);

@@ -27,8 +27,8 @@ Quaterniond exp_update(const Vector3d& v) {
   const double t2 = v.squaredNorm();
   if (t2 < 4e-4) {
     const double x2 = 0.25 * t2;  // (theta/2)^2
-    const double c = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0 - x2 * (1.0 / 720.0 - x2 / 40320.0)));
-    const double s = 0.5 * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0 - x2 * (1.0 / 5040.0 - x2 / 362880.0))));
+    const double c = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0 - x2 * (1.0 / 720.0 - x2 * (1.0 / 40320.0))));
+    const double s = 0.5 * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0 - x2 * (1.0 / 5040.0 - x2 * (1.0 / 362880.0)))));
     return Quaterniond(c, s * v.x(), s * v.y(), s * v.z());
   }
   return so3::exp(v);

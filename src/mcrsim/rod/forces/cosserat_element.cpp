@@ -30,45 +30,6 @@ void put(const ElementBlocks& out, const lanes::M3 (&aa)[4], const lanes::M3 (&a
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-namespace {
-
-// atan2(s, w) for s, w >= 0. Below s/w = 0.05 (relative rotations under 0.1 rad: most elements and most
-// per-step node rotations) the arctangent's series to x^15, accurate to rounding there (the first omitted term is
-// below 1e-22 of the sum), instead of a libm call.
-double half_angle(double s, double w) {
-  if (s < 0.05 * w) {
-    const double x = s / w;
-    const double x2 = x * x;
-    return x * (1.0 - x2 * (1.0 / 3.0 - x2 * (1.0 / 5.0 - x2 * (1.0 / 7.0 - x2 * (1.0 / 9.0 - x2 * (1.0 / 11.0 -
-                x2 * (1.0 / 13.0 - x2 / 15.0)))))));
-  }
-  return std::atan2(s, w);
-}
-
-}  // namespace
-
-RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Quaterniond& qb, bool coefficients) {
-  Eigen::Quaterniond q = qa.conjugate() * qb;
-  if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // shortest rotation
-  const Vector3d u = q.vec();
-  const double s = u.norm();  // |q| sin(theta/2)
-  const double theta = 2.0 * half_angle(s, q.w());
-  RelativeRotation out;
-  out.psi = (s < 1e-8 ? 2.0 / q.w() : theta / s) * u;  // as so3::log
-  out.coef = {0.0, 0.0};
-  if (!coefficients) return out;
-  if (theta < 0.05) {
-    out.coef = so3::log_jacobian_coefficients(theta);
-    return out;
-  }
-  const double t2 = theta * theta;
-  const double cot_half = q.w() / s;
-  const double sin_half2 = s * s / (q.w() * q.w() + s * s);
-  out.coef.c = 1.0 / t2 - cot_half / (2.0 * theta);
-  const double dc = -2.0 / (t2 * theta) + cot_half / (2.0 * t2) + 1.0 / (4.0 * theta * sin_half2);
-  out.coef.dc_over_theta = dc / theta;
-  return out;
-}
 
 
 // Flattened: relative_rotation() is inlined into one body. The arithmetic is in four-lane 3-vectors and 3x3 blocks

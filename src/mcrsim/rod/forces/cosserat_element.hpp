@@ -8,6 +8,7 @@
 // increments, R <- R exp(hat(delta)); node order in the 12-vectors is [x_a, delta_a, x_b, delta_b].
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 
 #include "mcrsim/core/so3.hpp"
 #include "mcrsim/rod/block_tridiagonal.hpp"
@@ -22,8 +23,52 @@ struct RelativeRotation {
   Eigen::Vector3d psi;
   so3::LogJacobianCoefficients coef;
 };
-// Without `coefficients`, only psi is computed (coef is left zero).
-RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Quaterniond& qb, bool coefficients = true);
+namespace detail {
+
+// atan2(s, w) for s, w >= 0. Below s/w = 0.05 (relative rotations under 0.1 rad: most elements and most
+// per-step node rotations) the arctangent's series to x^15, accurate to rounding there (the first omitted term is
+// below 1e-22 of the sum), instead of a libm call. The series is summed by Estrin's scheme (powers x^4 and x^8
+// alongside the pairs): it lies on the element's longest dependency chain, which Horner's rule would double.
+inline double half_angle(double s, double w) {
+  if (s < 0.05 * w) {
+    const double x = s / w;
+    const double y = x * x;
+    const double y2 = y * y;
+    const double y4 = y2 * y2;
+    const double a0 = 1.0 - y * (1.0 / 3.0), a1 = 1.0 / 5.0 - y * (1.0 / 7.0);
+    const double a2 = 1.0 / 9.0 - y * (1.0 / 11.0), a3 = 1.0 / 13.0 - y * (1.0 / 15.0);
+    return x * ((a0 + y2 * a1) + y4 * (a2 + y2 * a3));
+  }
+  return std::atan2(s, w);
+}
+
+}  // namespace detail
+
+// Without `coefficients`, only psi is computed (coef is left zero). Inline: it is part of the element and of the
+// inertia kernels.
+inline RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Eigen::Quaterniond& qb,
+                                          bool coefficients = true) {
+  Eigen::Quaterniond q = qa.conjugate() * qb;
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // shortest rotation
+  const Eigen::Vector3d u = q.vec();
+  const double s = u.norm();  // |q| sin(theta/2)
+  const double theta = 2.0 * detail::half_angle(s, q.w());
+  RelativeRotation out;
+  out.psi = (s < 1e-8 ? 2.0 / q.w() : theta / s) * u;  // as so3::log
+  out.coef = {0.0, 0.0};
+  if (!coefficients) return out;
+  if (theta < 0.05) {
+    out.coef = so3::log_jacobian_coefficients(theta);
+    return out;
+  }
+  const double t2 = theta * theta;
+  const double cot_half = q.w() / s;
+  const double sin_half2 = s * s / (q.w() * q.w() + s * s);
+  out.coef.c = 1.0 / t2 - cot_half / (2.0 * theta);
+  const double dc = -2.0 / (t2 * theta) + cot_half / (2.0 * t2) + 1.0 / (4.0 * theta * sin_half2);
+  out.coef.dc_over_theta = dc / theta;
+  return out;
+}
 
 struct ElementForces {
   double energy = 0.0;
