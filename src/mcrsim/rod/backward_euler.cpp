@@ -73,11 +73,18 @@ MCRSIM_KERNEL void retract(RodState& s, const std::vector<Vector6d>& increment, 
 
 // Largest Newton increment, translations in element lengths and rotations in radians.
 double increment_norm(const std::vector<Vector6d>& increment, double length_scale) {
-  double norm = 0.0;
+  // The largest square, and one square root at the end; infinite when an entry is not finite (std::max would
+  // pass over a NaN).
+  const double inverse_square = 1.0 / (length_scale * length_scale);
+  double largest = 0.0;
+  bool finite = true;
   for (const Vector6d& d : increment) {
-    norm = std::max({norm, d.head<3>().norm() / length_scale, d.tail<3>().norm()});
+    const double translation = d.head<3>().squaredNorm() * inverse_square;
+    const double rotation = d.tail<3>().squaredNorm();
+    finite = finite && std::isfinite(translation + rotation);
+    largest = std::max({largest, translation, rotation});
   }
-  return norm;
+  return finite ? std::sqrt(largest) : std::numeric_limits<double>::infinity();
 }
 
 // Index of the last node of the leading run of prescribed nodes (0 when node 0 is free or alone).
@@ -188,24 +195,25 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
   // four-lane 3x3 blocks (lanes.hpp).
   using lanes::M3;
   const double h = dt;
+  const double inv_h = 1.0 / h;  // multiplications in the node loop, not divisions
   const double alpha = settings_.rayleigh_mass;
   thread_local std::vector<M3> velocity_jacobian;  // d omega / d delta, times h
   velocity_jacobian.resize(un);
   for (std::size_t i = 0; i < ufirst; ++i) velocity_[i].setZero();
   for (std::size_t i = ufirst; i < un; ++i) {
-    const Vector3d v = (trial.position[i] - start.position[i]) / h;
+    const Vector3d v = (trial.position[i] - start.position[i]) * inv_h;
     // psi = log(q_n^* q) and the coefficient of J_r^{-1}(psi) from the relative quaternion together.
     const RelativeRotation relative = relative_rotation(start.orientation[i], trial.orientation[i], with_matrix);
     const Vector3d& psi = relative.psi;
-    const Vector3d w = psi / h;
+    const Vector3d w = psi * inv_h;
     velocity_[i].head<3>() = v;
     velocity_[i].tail<3>() = w;
 
     const double m = rod_.node_mass[i];
-    residual[i].head<3>() += m * ((v - start.velocity[i]) / h + alpha * v);
+    residual[i].head<3>() += m * ((v - start.velocity[i]) * inv_h + alpha * v);
     const Vector3d& J = rod_.node_inertia[i];
     const Vector3d Jw = J.cwiseProduct(w);
-    residual[i].tail<3>() += J.cwiseProduct(w - start.angular_velocity[i]) / h + w.cross(Jw) + alpha * Jw;
+    residual[i].tail<3>() += J.cwiseProduct(w - start.angular_velocity[i]) * inv_h + w.cross(Jw) + alpha * Jw;
     if (!with_matrix) continue;
 
     const lanes::Lanes4 p4 = lanes::load3(psi);
@@ -213,11 +221,11 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
     const M3 hp2 = lanes::outer(p4, p4) - lanes::identity(psi.squaredNorm());
     velocity_jacobian[i] = lanes::identity(1.0) + 0.5 * hp + relative.coef.c * hp2;  // J_r^{-1}(psi)
     const lanes::Lanes4 J4 = lanes::load3(J);
-    const M3 dres_dw = lanes::diagonal((1.0 / h + alpha) * J4) + lanes::scale_columns(lanes::hat(lanes::load3(w)), J4) -
+    const M3 dres_dw = lanes::diagonal((inv_h + alpha) * J4) + lanes::scale_columns(lanes::hat(lanes::load3(w)), J4) -
                        lanes::hat(lanes::load3(Jw));
     const M3 zero = lanes::identity(0.0);
-    lanes::add_blocks(matrix.diag(static_cast<int>(i)), lanes::identity(m * (1.0 / (h * h) + alpha / h)), zero, zero,
-                      (1.0 / h) * (dres_dw * velocity_jacobian[i]));
+    lanes::add_blocks(matrix.diag(static_cast<int>(i)), lanes::identity(m * inv_h * (inv_h + alpha)), zero, zero,
+                      inv_h * (dres_dw * velocity_jacobian[i]));
   }
 
   // 3. Stiffness-proportional damping: beta K u.
@@ -226,7 +234,7 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
     thread_local std::vector<Vector6d> ku;
     damping_.multiply(velocity_, ku);
     // d(beta K u)/dq: beta K / h on translations, beta K J_r^{-1} / h on rotation increments.
-    const double bh = beta / h;
+    const double bh = beta * inv_h;
     if (with_matrix) {
       for (std::size_t j = ufirst; j < un; ++j) velocity_jacobian[j] = bh * velocity_jacobian[j];
     }
