@@ -37,6 +37,26 @@ MCRSIM_LANES_INLINE Lanes4 cross(const Lanes4& a, const Lanes4& b) {
   return __builtin_shufflevector(c, c, 1, 2, 0, 3);
 }
 
+// A 6-vector (or a column of a 6x6 matrix) in two registers: rows 0-3 and rows 4-5. Loaded and stored whole, so
+// that a load after a store of the same column is served from the store.
+struct Lanes6 {
+  Lanes4 head;
+  Lanes2 tail;
+};
+MCRSIM_LANES_INLINE Lanes6 load(const double* v) {
+  Lanes6 r;
+  std::memcpy(&r.head, v, sizeof r.head);
+  std::memcpy(&r.tail, v + 4, sizeof r.tail);
+  return r;
+}
+MCRSIM_LANES_INLINE void store(const Lanes6& r, double* v) {
+  std::memcpy(v, &r.head, sizeof r.head);
+  std::memcpy(v + 4, &r.tail, sizeof r.tail);
+}
+MCRSIM_LANES_INLINE Lanes6 operator+(const Lanes6& a, const Lanes6& b) { return {a.head + b.head, a.tail + b.tail}; }
+MCRSIM_LANES_INLINE Lanes6 operator-(const Lanes6& a, const Lanes6& b) { return {a.head - b.head, a.tail - b.tail}; }
+MCRSIM_LANES_INLINE Lanes6 operator*(double s, const Lanes6& a) { return {s * a.head, s * a.tail}; }
+
 // A 3x3 matrix by columns; every fourth lane is zero.
 struct M3 {
   Lanes4 col[3];

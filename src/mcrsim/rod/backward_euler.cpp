@@ -238,21 +238,18 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
     if (with_matrix) {
       for (std::size_t j = ufirst; j < un; ++j) velocity_jacobian[j] = bh * velocity_jacobian[j];
     }
-    // out += [bh K_left, K_right V_j], on the column-major entries: the compiler widens the six-row columns to
-    // vector operations (Eigen's products of this shape stay two lanes wide).
-    auto add_scaled = [&](Matrix6d& out_, const Matrix6d& k_, std::size_t j) {
-      double* out = out_.data();
-      const double* k = k_.data();
+    // out += [bh K_left, K_right V_j], column by column in four-lane vectors.
+    auto add_scaled = [&](Matrix6d& out, const Matrix6d& k, std::size_t j) {
       const M3& v = velocity_jacobian[j];
-      for (int i = 0; i < 18; ++i) out[i] += bh * k[i];
       for (int c = 0; c < 3; ++c) {
-        double sum[6];
-        for (int i = 0; i < 6; ++i) sum[i] = out[18 + 6 * c + i];
-        for (int l = 0; l < 3; ++l) {
-          const double f = v.col[c][l];
-          for (int i = 0; i < 6; ++i) sum[i] += k[18 + 6 * l + i] * f;
-        }
-        for (int i = 0; i < 6; ++i) out[18 + 6 * c + i] = sum[i];
+        double* column = out.data() + 6 * c;
+        lanes::store(lanes::load(column) + bh * lanes::load(k.data() + 6 * c), column);
+      }
+      for (int c = 0; c < 3; ++c) {
+        double* column = out.data() + 18 + 6 * c;
+        lanes::Lanes6 sum = lanes::load(column);
+        for (int l = 0; l < 3; ++l) sum = sum + v.col[c][l] * lanes::load(k.data() + 18 + 6 * l);
+        lanes::store(sum, column);
       }
     };
     for (std::size_t i = ufirst; i < un; ++i) {

@@ -12,28 +12,12 @@ namespace mcrsim {
 namespace {
 
 using lanes::Lanes4;
+using lanes::Lanes6;
+using lanes::load;
+using lanes::store;
 
-// The 6x6 kernels below work on the column-major entries of the blocks in four-lane vectors (lanes.hpp): Eigen's
-// fixed-size products of this size stay two lanes wide.
-
-// A 6-vector in two registers: rows 0-3 and rows 4-5.
-struct Lanes6 {
-  Lanes4 head;
-  lanes::Lanes2 tail;
-};
-
-Lanes6 load(const double* v) {
-  Lanes6 r;
-  std::memcpy(&r.head, v, sizeof r.head);
-  std::memcpy(&r.tail, v + 4, sizeof r.tail);
-  return r;
-}
-void store(const Lanes6& r, double* v) {
-  std::memcpy(v, &r.head, sizeof r.head);
-  std::memcpy(v + 4, &r.tail, sizeof r.tail);
-}
-Lanes6 operator+(const Lanes6& a, const Lanes6& b) { return {a.head + b.head, a.tail + b.tail}; }
-Lanes6 operator-(const Lanes6& a, const Lanes6& b) { return {a.head - b.head, a.tail - b.tail}; }
+// The 6x6 kernels below work on the columns of the blocks in four-lane vectors (lanes.hpp): Eigen's fixed-size
+// products of this size stay two lanes wide.
 
 // a x, the six column products summed pairwise: the solves' sweeps are chains of these products, and a pairwise
 // sum halves the chain's length against a running one.
