@@ -98,6 +98,56 @@ bool invert(const Lanes6 (&a)[6], Matrix6d& inverse) {
   return true;
 }
 
+// The fast path for the Newton matrix's pivots: the 6x6 inverse from its 3x3 blocks [P Q; R S] (translations,
+// rotations) by the Schur complement S' = S - R P^{-1} Q, with the 3x3 inverses by their adjugates:
+//   A^{-1} = [P^{-1} + X S'^{-1} Y, -X S'^{-1}; -S'^{-1} Y, S'^{-1}],  X = P^{-1} Q, Y = R P^{-1}.
+// Two divisions where Gauss-Jordan takes six, and a dependency chain half as long: the factorisation is a chain
+// of these inversions. It does not pivot, so it is taken only where both 3x3 inverses are well conditioned
+// (|det| above 1e-8 of the cube of the largest entry): the translation block is the stiff stretch-shear and the
+// inertia, and the Schur complement the bending; otherwise (or for an arbitrary matrix) Gauss-Jordan decides.
+bool invert3(const lanes::M3& a, lanes::M3& inverse) {
+  using lanes::cross;
+  const Lanes4 r0 = cross(a.col[1], a.col[2]);
+  const Lanes4 r1 = cross(a.col[2], a.col[0]);
+  const Lanes4 r2 = cross(a.col[0], a.col[1]);
+  const double det = lanes::dot(a.col[0], r0);
+  auto magnitude = [](const Lanes4& x) { return x < 0.0 ? -x : x; };
+  auto larger = [](const Lanes4& x, const Lanes4& y) { return x > y ? x : y; };
+  const Lanes4 m = larger(larger(magnitude(a.col[0]), magnitude(a.col[1])), magnitude(a.col[2]));
+  const double largest = std::max(std::max(m[0], m[1]), m[2]);
+  if (!(std::abs(det) > 1e-8 * largest * largest * largest) || !std::isfinite(det)) return false;
+  inverse = (1.0 / det) * lanes::transpose(lanes::M3{{r0, r1, r2}});  // rows of the inverse: the cofactor columns
+  return true;
+}
+
+bool invert_by_blocks(const Lanes6 (&a)[6], Matrix6d& inverse) {
+  using lanes::M3;
+  const Lanes4 zero{0.0, 0.0, 0.0, 0.0};
+  auto top = [&](const Lanes6& c) { return __builtin_shufflevector(c.head, zero, 0, 1, 2, 4); };
+  auto bottom = [](const Lanes6& c) { return Lanes4{c.head[3], c.tail[0], c.tail[1], 0.0}; };
+  const M3 P{{top(a[0]), top(a[1]), top(a[2])}};
+  const M3 Q{{top(a[3]), top(a[4]), top(a[5])}};
+  const M3 R{{bottom(a[0]), bottom(a[1]), bottom(a[2])}};
+  const M3 S{{bottom(a[3]), bottom(a[4]), bottom(a[5])}};
+  M3 Pi, Si;
+  if (!invert3(P, Pi)) return false;
+  const M3 X = Pi * Q;
+  const M3 Y = R * Pi;
+  if (!invert3(S - R * X, Si)) return false;
+  const M3 XSi = X * Si;
+  const M3 SiY = Si * Y;
+  const M3 upper_left = Pi + XSi * Y;
+  auto put = [&](int j, const Lanes4& t, const Lanes4& b) {
+    store(Lanes6{__builtin_shufflevector(t, b, 0, 1, 2, 4), __builtin_shufflevector(b, b, 1, 2)},
+          inverse.data() + 6 * j);
+  };
+  for (int j = 0; j < 3; ++j) {
+    put(j, upper_left.col[j], -SiY.col[j]);
+    put(3 + j, -XSi.col[j], Si.col[j]);
+  }
+  return true;
+}
+
 }  // namespace
 
 void BlockTridiagonal::resize(int nodes) {
@@ -151,7 +201,7 @@ MCRSIM_KERNEL bool BlockTridiagonal::factor() {
       pivot[j] = load(diag_[i].data() + 6 * j);
       if (i > first) pivot[j] = pivot[j] - times(lower_[i], load(coupling_[i - 1].data() + 6 * j));
     }
-    if (!invert(pivot, inverse_[i])) return false;
+    if (!invert_by_blocks(pivot, inverse_[i]) && !invert(pivot, inverse_[i])) return false;
     if (i + 1 < n) product(inverse_[i], upper_[i], coupling_[i]);
   }
   return true;
