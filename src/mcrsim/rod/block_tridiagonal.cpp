@@ -98,28 +98,34 @@ bool invert(const Lanes6 (&a)[6], Matrix6d& inverse) {
   return true;
 }
 
-// The fast path for the Newton matrix's pivots: the 6x6 inverse from its 3x3 blocks [P Q; R S] (translations,
-// rotations) by the Schur complement S' = S - R P^{-1} Q, with the 3x3 inverses by their adjugates:
-//   A^{-1} = [P^{-1} + X S'^{-1} Y, -X S'^{-1}; -S'^{-1} Y, S'^{-1}],  X = P^{-1} Q, Y = R P^{-1}.
-// Two divisions where Gauss-Jordan takes six, and a dependency chain half as long: the factorisation is a chain
-// of these inversions. It does not pivot, so it is taken only where both 3x3 inverses are well conditioned
-// (|det| above 1e-8 of the cube of the largest entry): the translation block is the stiff stretch-shear and the
-// inertia, and the Schur complement the bending; otherwise (or for an arbitrary matrix) Gauss-Jordan decides.
+// max |a_ij| of a 3x3 matrix.
+double largest_entry(const lanes::M3& a) {
+  auto magnitude = [](const Lanes4& x) { return x < 0.0 ? -x : x; };
+  auto larger = [](const Lanes4& x, const Lanes4& y) { return x > y ? x : y; };
+  const Lanes4 m = larger(larger(magnitude(a.col[0]), magnitude(a.col[1])), magnitude(a.col[2]));
+  return std::max(std::max(m[0], m[1]), m[2]);
+}
+
+// 3x3 inverse by the adjugate (one division); false unless |det| is above 1e-8 of the cube of the largest entry.
 bool invert3(const lanes::M3& a, lanes::M3& inverse) {
   using lanes::cross;
   const Lanes4 r0 = cross(a.col[1], a.col[2]);
   const Lanes4 r1 = cross(a.col[2], a.col[0]);
   const Lanes4 r2 = cross(a.col[0], a.col[1]);
   const double det = lanes::dot(a.col[0], r0);
-  auto magnitude = [](const Lanes4& x) { return x < 0.0 ? -x : x; };
-  auto larger = [](const Lanes4& x, const Lanes4& y) { return x > y ? x : y; };
-  const Lanes4 m = larger(larger(magnitude(a.col[0]), magnitude(a.col[1])), magnitude(a.col[2]));
-  const double largest = std::max(std::max(m[0], m[1]), m[2]);
+  const double largest = largest_entry(a);
   if (!(std::abs(det) > 1e-8 * largest * largest * largest) || !std::isfinite(det)) return false;
   inverse = (1.0 / det) * lanes::transpose(lanes::M3{{r0, r1, r2}});  // rows of the inverse: the cofactor columns
   return true;
 }
 
+// The fast path for the Newton matrix's pivots: the 6x6 inverse from its 3x3 blocks [P Q; R S] (translations,
+// rotations) by the Schur complement S' = S - R P^{-1} Q, with the 3x3 inverses by their adjugates:
+//   A^{-1} = [P^{-1} + X S'^{-1} Y, -X S'^{-1}; -S'^{-1} Y, S'^{-1}],  X = P^{-1} Q, Y = R P^{-1}.
+// Two divisions where Gauss-Jordan takes six, and a dependency chain half as long: the factorisation is a chain
+// of these inversions. It does not pivot, so it is taken only where both 3x3 inverses are well conditioned and
+// neither sum cancels badly (below); the translation block is the stiff stretch-shear and the inertia, the Schur
+// complement the bending. Otherwise (or for an arbitrary matrix) it returns false and Gauss-Jordan decides.
 bool invert_by_blocks(const Lanes6 (&a)[6], Matrix6d& inverse) {
   using lanes::M3;
   const Lanes4 zero{0.0, 0.0, 0.0, 0.0};
@@ -133,10 +139,19 @@ bool invert_by_blocks(const Lanes6 (&a)[6], Matrix6d& inverse) {
   if (!invert3(P, Pi)) return false;
   const M3 X = Pi * Q;
   const M3 Y = R * Pi;
-  if (!invert3(S - R * X, Si)) return false;
+  // Cancellation: S' = S - R X loses about log10(|R X| / |S'|) digits to rounding, and the upper-left block
+  // P^{-1} + X S'^{-1} Y about log10(|X S'^{-1} Y| / |upper left|). For the rod both ratios are below 10^3 (the
+  // ratio of shear to bending stiffness); far beyond, the block needs pivots (a small translation block).
+  const M3 RX = R * X;
+  const M3 schur = S - RX;
+  if (!(largest_entry(RX) < 1e6 * largest_entry(schur))) return false;
+  if (!invert3(schur, Si)) return false;
+
   const M3 XSi = X * Si;
   const M3 SiY = Si * Y;
-  const M3 upper_left = Pi + XSi * Y;
+  const M3 XSiY = XSi * Y;
+  const M3 upper_left = Pi + XSiY;
+  if (!(largest_entry(XSiY) < 1e6 * largest_entry(upper_left))) return false;
   auto put = [&](int j, const Lanes4& t, const Lanes4& b) {
     store(Lanes6{__builtin_shufflevector(t, b, 0, 1, 2, 4), __builtin_shufflevector(b, b, 1, 2)},
           inverse.data() + 6 * j);
