@@ -30,12 +30,13 @@ struct LogJacobianCoefficients {
 // Below 0.05 rad (most elements and most per-step node rotations) their series, inline and with constant
 // reciprocals (multiplications, not divisions); above, the closed forms.
 LogJacobianCoefficients log_jacobian_coefficients_closed_form(double theta);
+// The series, from t2 = theta^2 (theta below 0.05).
+inline LogJacobianCoefficients log_jacobian_series(double t2) {
+  return {1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0))),
+          1.0 / 360.0 + t2 * (1.0 / 7560.0 + t2 * (1.0 / 201600.0))};
+}
 inline LogJacobianCoefficients log_jacobian_coefficients(double theta) {
-  if (theta < 0.05) {
-    const double t2 = theta * theta;
-    return {1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0))),
-            1.0 / 360.0 + t2 * (1.0 / 7560.0 + t2 * (1.0 / 201600.0))};
-  }
+  if (theta < 0.05) return log_jacobian_series(theta * theta);
   return log_jacobian_coefficients_closed_form(theta);
 }
 

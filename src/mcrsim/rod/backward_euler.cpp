@@ -34,6 +34,13 @@ Quaterniond exp_update(const Vector3d& v) {
   return so3::exp(v);
 }
 
+// q / |q| by one division and four multiplications (Eigen's normalized() divides each coefficient).
+Quaterniond unit(const Quaterniond& q) {
+  Quaterniond out = q;
+  out.coeffs() *= 1.0 / std::sqrt(q.squaredNorm());
+  return out;
+}
+
 // Applies scale * increment to the state. Positions follow the rotation of each element chord to second order:
 // node i+1 moves by its increment plus the accumulated difference between the chord rotated by the element's
 // mean rotation increment and its linearisation, exp(w) d - d - w x d (zero at prescribed nodes, which stay
@@ -46,7 +53,7 @@ MCRSIM_KERNEL void retract(RodState& s, const std::vector<Vector6d>& increment, 
   if (!follow_chords) {
     for (std::size_t i = 0; i < n; ++i) {
       s.position[i] += scale * increment[i].head<3>();
-      s.orientation[i] = (s.orientation[i] * exp_update(scale * increment[i].tail<3>())).normalized();
+      s.orientation[i] = unit(s.orientation[i] * exp_update(scale * increment[i].tail<3>()));
     }
     return;
   }
@@ -67,7 +74,7 @@ MCRSIM_KERNEL void retract(RodState& s, const std::vector<Vector6d>& increment, 
     previous_x = x;
     previous_w = w;
     s.position[i] = x + scale * increment[i].head<3>() + carry;
-    s.orientation[i] = (s.orientation[i] * exp_update(delta)).normalized();
+    s.orientation[i] = unit(s.orientation[i] * exp_update(delta));
   }
 }
 

@@ -25,21 +25,16 @@ struct RelativeRotation {
 };
 namespace detail {
 
-// atan2(s, w) for s, w >= 0. Below s/w = 0.05 (relative rotations under 0.1 rad: most elements and most
-// per-step node rotations) the arctangent's series to x^15, accurate to rounding there (the first omitted term is
-// below 1e-22 of the sum), instead of a libm call. The series is summed by Estrin's scheme (powers x^4 and x^8
-// alongside the pairs): it lies on the element's longest dependency chain, which Horner's rule would double.
-inline double half_angle(double s, double w) {
-  if (s < 0.05 * w) {
-    const double x = s / w;
-    const double y = x * x;
-    const double y2 = y * y;
-    const double y4 = y2 * y2;
-    const double a0 = 1.0 - y * (1.0 / 3.0), a1 = 1.0 / 5.0 - y * (1.0 / 7.0);
-    const double a2 = 1.0 / 9.0 - y * (1.0 / 11.0), a3 = 1.0 / 13.0 - y * (1.0 / 15.0);
-    return x * ((a0 + y2 * a1) + y4 * (a2 + y2 * a3));
-  }
-  return std::atan2(s, w);
+// atan(x)/x as a polynomial in y = x^2, for x below 0.05 (relative rotations under 0.1 rad: most elements and most
+// per-step node rotations): the arctangent's series to x^15, accurate to rounding there (the first omitted term is
+// below 1e-22 of the sum). Summed by Estrin's scheme (powers y^2 and y^4 alongside the pairs): it lies on the
+// element's longest dependency chain, which Horner's rule would double.
+inline double atan_over_x(double y) {
+  const double y2 = y * y;
+  const double y4 = y2 * y2;
+  const double a0 = 1.0 - y * (1.0 / 3.0), a1 = 1.0 / 5.0 - y * (1.0 / 7.0);
+  const double a2 = 1.0 / 9.0 - y * (1.0 / 11.0), a3 = 1.0 / 13.0 - y * (1.0 / 15.0);
+  return (a0 + y2 * a1) + y4 * (a2 + y2 * a3);
 }
 
 }  // namespace detail
@@ -51,19 +46,37 @@ inline RelativeRotation relative_rotation(const Eigen::Quaterniond& qa, const Ei
   Eigen::Quaterniond q = qa.conjugate() * qb;
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // shortest rotation
   const Eigen::Vector3d u = q.vec();
-  const double s = u.norm();  // |q| sin(theta/2)
-  const double theta = 2.0 * detail::half_angle(s, q.w());
+  const double w = q.w();
+  const double s2 = u.squaredNorm();  // sin^2(theta/2)
   RelativeRotation out;
-  out.psi = (s < 1e-8 ? 2.0 / q.w() : theta / s) * u;  // as so3::log
   out.coef = {0.0, 0.0};
+  // Below theta/2 = atan(x), x = s/w = 0.05: psi = theta u / s = (2/w) (atan(x)/x) u and theta^2 = 4 x^2
+  // (atan(x)/x)^2, with neither s = |u| nor theta (no square root, one division). Above, as so3::log (s is then
+  // at least 0.05 w, far from 0).
+  const bool small = s2 < 0.0025 * w * w;
+  double theta = 0.0;
+  double t2 = 0.0;  // theta^2
+  if (small) {
+    const double inv_w = 1.0 / w;
+    const double y = s2 * inv_w * inv_w;
+    const double p = detail::atan_over_x(y);
+    out.psi = (2.0 * inv_w * p) * u;
+    t2 = 4.0 * y * p * p;
+  } else {
+    const double s = std::sqrt(s2);
+    theta = 2.0 * std::atan2(s, w);
+    out.psi = (theta / s) * u;
+    t2 = theta * theta;
+  }
   if (!coefficients) return out;
-  if (theta < 0.05) {
-    out.coef = so3::log_jacobian_coefficients(theta);
+  if (t2 < 0.0025) {
+    out.coef = so3::log_jacobian_series(t2);
     return out;
   }
-  const double t2 = theta * theta;
-  const double cot_half = q.w() / s;
-  const double sin_half2 = s * s / (q.w() * q.w() + s * s);
+  const double s = std::sqrt(s2);
+  if (small) theta = 2.0 * std::atan2(s, w);
+  const double cot_half = w / s;
+  const double sin_half2 = s2 / (w * w + s2);
   out.coef.c = 1.0 / t2 - cot_half / (2.0 * theta);
   const double dc = -2.0 / (t2 * theta) + cot_half / (2.0 * t2) + 1.0 / (4.0 * theta * sin_half2);
   out.coef.dc_over_theta = dc / theta;
