@@ -114,6 +114,27 @@ TEST_P(CosseratTangent, MatchesGradientDifferences) {
 
 INSTANTIATE_TEST_SUITE_P(Parts, CosseratTangent, ::testing::Values(0, 1, 2));
 
+// The relative rotation of the element and inertia kernels (series below 0.1 rad, without a square root there)
+// against so3::log and the closed-form log-Jacobian coefficients, across the series' bounds and up to near pi.
+TEST(RelativeRotation, MatchesLogAndCoefficientsAtEveryAngle) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+  const Eigen::Quaterniond qa(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.1, 0.9, -0.4).normalized()));
+  for (double theta : {0.0, 1e-9, 1e-5, 0.01, 0.049, 0.051, 0.09, 0.0999, 0.1001, 0.3, 1.0, 2.0, 3.1}) {
+    const Eigen::Quaterniond qb = qa * Eigen::Quaterniond(Eigen::AngleAxisd(theta, axis));
+    const RelativeRotation r = relative_rotation(qa, qb);
+    const Eigen::Vector3d reference = so3::log(qa.conjugate() * qb);
+    EXPECT_LT((r.psi - reference).norm(), 1e-15 + 1e-14 * theta) << "theta " << theta;
+    EXPECT_NEAR(r.psi.norm(), theta, 1e-13) << "theta " << theta;
+    // Below 0.05 both are the same series. Above, two closed forms: that of dc/theta cancels terms of order
+    // theta^-3 (about 7 digits at 0.05, so 1e-8 of it is rounding in either).
+    const so3::LogJacobianCoefficients c = so3::log_jacobian_coefficients(r.psi.norm());
+    const double tolerance = theta < 0.05 ? 1e-15 : theta < 0.5 ? 1e-7 : 1e-10;
+    EXPECT_NEAR(r.coef.c, c.c, tolerance * std::abs(c.c)) << "theta " << theta;
+    EXPECT_NEAR(r.coef.dc_over_theta, c.dc_over_theta, tolerance * std::abs(c.dc_over_theta)) << "theta " << theta;
+    EXPECT_EQ(relative_rotation(qa, qb, false).psi, r.psi);
+  }
+}
+
 TEST(CosseratElement, RigidMotionCarriesNoEnergy) {
   std::mt19937 rng(3);
   ElementCase c = random_element(rng, 0.0);
