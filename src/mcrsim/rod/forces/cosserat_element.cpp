@@ -39,6 +39,7 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
                             Vector6d& gb, const ElementBlocks* full, const ElementBlocks* material) {
   using namespace lanes;
   const double L = element.rest_length;
+  const double inv_L = 1.0 / L;
   const M3 Ra = rotation(qa);
   const M3 Rb = rotation(qb);
 
@@ -46,7 +47,7 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
   const RelativeRotation relative = relative_rotation(qa, qb);
   const so3::LogJacobianCoefficients& coef = relative.coef;
   const Lanes4 psi = load3(relative.psi);
-  const Lanes4 Kl = load3(element.bend_twist_stiffness) / L;  // diagonal of K / L
+  const Lanes4 Kl = load3(element.bend_twist_stiffness) * inv_L;  // diagonal of K / L
   const Lanes4 moment = Kl * psi;                              // K kappa
   const Lanes4 psi_x_m = cross(psi, moment);
   const Lanes4 w = cross(psi, psi_x_m);
@@ -58,8 +59,8 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
 
   // 2. Stretch and shear in the mean of the two node frames.
   const Lanes4 d = load3(xb) - load3(xa);
-  const Lanes4 wa = (transpose(Ra) * d) / L;
-  const Lanes4 wb = (transpose(Rb) * d) / L;
+  const Lanes4 wa = (transpose(Ra) * d) * inv_L;
+  const Lanes4 wb = (transpose(Rb) * d) * inv_L;
   const Lanes4 gamma = 0.5 * (wa + wb) - Lanes4{1.0, 0.0, 0.0, 0.0};
   const Lanes4 C = load3(element.stretch_shear_stiffness);
   const Lanes4 n = C * gamma;
@@ -80,7 +81,7 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
 
   // 4. Tangent of the stretch-shear part: material part L B^T C B (the same in both tangents), with
   // d gamma / d(x_a, delta_a, x_b, delta_b) = [-P^T/L, hat(wa)/2, P^T/L, hat(wb)/2] and hat(w)^T = -hat(w).
-  const M3 P_L = (1.0 / L) * P;              // (dgamma/dx_b)^T
+  const M3 P_L = inv_L * P;              // (dgamma/dx_b)^T
   const M3 CP = scale_rows(C, transpose(P));  // L C dgamma/dx_b
   const M3 Ba = hat(0.5 * wa);
   const M3 Bb = hat(0.5 * wb);
