@@ -2,7 +2,9 @@
 // Four-lane vectors of doubles for the hot 3x3 and 6x6 kernels (GCC/Clang vector extensions): one AVX2 register
 // in the x86-64-v3 clone of an MCRSIM_KERNEL, two SSE2 registers in the baseline. Eigen's fixed-size products of
 // these shapes stay two lanes wide and spend much of their time moving scalars; here a 3-vector is one register
-// (its fourth lane zero) and a 3x3 matrix three, its columns.
+// (its fourth lane zero) and a 3x3 matrix three, its columns. The baseline clone (x86-64 without AVX2, before
+// about 2013-2015) keeps them as register pairs but spills heavily: it runs the rod bench at half its speed with
+// Eigen's products (docs/validation.md).
 //
 // Every helper is always inlined: no call passes these vectors by value, so the baseline and AVX2 calling
 // conventions for them never meet. GCC's -Wpsabi note about them is off from here to the end of the including
