@@ -21,7 +21,7 @@ using lanes::store;
 
 // a x, the six column products summed pairwise: the solves' sweeps are chains of these products, and a pairwise
 // sum halves the chain's length against a running one.
-Lanes6 times(const Matrix6d& a_, const Lanes6& x) {
+MCRSIM_ALWAYS_INLINE Lanes6 times(const Matrix6d& a_, const Lanes6& x) {
   const double* a = a_.data();
   const double xs[6] = {x.head[0], x.head[1], x.head[2], x.head[3], x.tail[0], x.tail[1]};
   Lanes6 pair[3];
@@ -36,12 +36,12 @@ Lanes6 times(const Matrix6d& a_, const Lanes6& x) {
 // One row of the augmented matrix of invert(): twelve entries.
 struct Row12 {
   Lanes4 part[3];
-  double operator[](int j) const { return part[j / 4][j % 4]; }
+  MCRSIM_ALWAYS_INLINE double operator[](int j) const { return part[j / 4][j % 4]; }
 };
 
 // Elimination step K of invert(); the loop bounds are constants, so each step unrolls.
 template <int K>
-bool gauss_jordan_step(Row12 (&w)[6], double tiny) {
+MCRSIM_ALWAYS_INLINE bool gauss_jordan_step(Row12 (&w)[6], double tiny) {
   int p = K;
   for (int i = K + 1; i < 6; ++i) {
     if (std::abs(w[i][K]) > std::abs(w[p][K])) p = i;
@@ -59,18 +59,18 @@ bool gauss_jordan_step(Row12 (&w)[6], double tiny) {
 }
 
 // c = a b, column by column.
-void product(const Matrix6d& a, const Matrix6d& b, Matrix6d& c) {
+MCRSIM_ALWAYS_INLINE void product(const Matrix6d& a, const Matrix6d& b, Matrix6d& c) {
   for (int j = 0; j < 6; ++j) store(times(a, load(b.data() + 6 * j)), c.data() + 6 * j);
 }
 
 // Inverse of a 6x6 block, given by its columns, by Gauss-Jordan elimination with partial pivoting on [A^T | I]:
 // the columns of A are the rows of A^T, and the rows of (A^T)^{-1} that it leaves on the right are the columns of
 // A^{-1}. False when a pivot is zero, not finite, or below 1e-14 of the block's largest entry.
-bool invert(const Lanes6 (&a)[6], Matrix6d& inverse) {
+MCRSIM_ALWAYS_INLINE bool invert(const Lanes6 (&a)[6], Matrix6d& inverse) {
   // The largest magnitude as a tree of four-lane maxima (a running maximum is a long dependency chain). A NaN
   // entry is passed over, as by std::max; the elimination then meets it.
-  auto larger = [](const Lanes4& x, const Lanes4& y) { return x > y ? x : y; };
-  auto magnitude = [](const Lanes4& x) { return x < 0.0 ? -x : x; };
+  using lanes::larger;
+  using lanes::magnitude;
   Lanes4 m[6];
   for (int j = 0; j < 6; ++j) {
     const Lanes4 tail{a[j].tail[0], a[j].tail[1], 0.0, 0.0};
@@ -98,22 +98,15 @@ bool invert(const Lanes6 (&a)[6], Matrix6d& inverse) {
   return true;
 }
 
-// max |a_ij| of a 3x3 matrix.
-double largest_entry(const lanes::M3& a) {
-  auto magnitude = [](const Lanes4& x) { return x < 0.0 ? -x : x; };
-  auto larger = [](const Lanes4& x, const Lanes4& y) { return x > y ? x : y; };
-  const Lanes4 m = larger(larger(magnitude(a.col[0]), magnitude(a.col[1])), magnitude(a.col[2]));
-  return std::max(std::max(m[0], m[1]), m[2]);
-}
 
 // 3x3 inverse by the adjugate (one division); false unless |det| is above 1e-8 of the cube of the largest entry.
-bool invert3(const lanes::M3& a, lanes::M3& inverse) {
+MCRSIM_ALWAYS_INLINE bool invert3(const lanes::M3& a, lanes::M3& inverse) {
   using lanes::cross;
   const Lanes4 r0 = cross(a.col[1], a.col[2]);
   const Lanes4 r1 = cross(a.col[2], a.col[0]);
   const Lanes4 r2 = cross(a.col[0], a.col[1]);
   const double det = lanes::dot(a.col[0], r0);
-  const double largest = largest_entry(a);
+  const double largest = lanes::largest_entry(a);
   if (!(std::abs(det) > 1e-8 * largest * largest * largest) || !std::isfinite(det)) return false;
   inverse = (1.0 / det) * lanes::transpose(lanes::M3{{r0, r1, r2}});  // rows of the inverse: the cofactor columns
   return true;
@@ -126,11 +119,19 @@ bool invert3(const lanes::M3& a, lanes::M3& inverse) {
 // of these inversions. It does not pivot, so it is taken only where both 3x3 inverses are well conditioned and
 // neither sum cancels badly (below); the translation block is the stiff stretch-shear and the inertia, the Schur
 // complement the bending. Otherwise (or for an arbitrary matrix) it returns false and Gauss-Jordan decides.
-bool invert_by_blocks(const Lanes6 (&a)[6], Matrix6d& inverse) {
+// Rows 0-2 and rows 3-5 of a 6x6 column, as 3-vectors.
+MCRSIM_ALWAYS_INLINE Lanes4 top(const Lanes6& c) {
+  return __builtin_shufflevector(c.head, Lanes4{0.0, 0.0, 0.0, 0.0}, 0, 1, 2, 4);
+}
+MCRSIM_ALWAYS_INLINE Lanes4 bottom(const Lanes6& c) { return Lanes4{c.head[3], c.tail[0], c.tail[1], 0.0}; }
+// Column j of a 6x6 matrix from its rows 0-2 and 3-5.
+MCRSIM_ALWAYS_INLINE void put_column(Matrix6d& m, int j, const Lanes4& t, const Lanes4& b) {
+  store(Lanes6{__builtin_shufflevector(t, b, 0, 1, 2, 4), __builtin_shufflevector(b, b, 1, 2)}, m.data() + 6 * j);
+}
+
+MCRSIM_ALWAYS_INLINE bool invert_by_blocks(const Lanes6 (&a)[6], Matrix6d& inverse) {
+  using lanes::largest_entry;
   using lanes::M3;
-  const Lanes4 zero{0.0, 0.0, 0.0, 0.0};
-  auto top = [&](const Lanes6& c) { return __builtin_shufflevector(c.head, zero, 0, 1, 2, 4); };
-  auto bottom = [](const Lanes6& c) { return Lanes4{c.head[3], c.tail[0], c.tail[1], 0.0}; };
   const M3 P{{top(a[0]), top(a[1]), top(a[2])}};
   const M3 Q{{top(a[3]), top(a[4]), top(a[5])}};
   const M3 R{{bottom(a[0]), bottom(a[1]), bottom(a[2])}};
@@ -152,13 +153,9 @@ bool invert_by_blocks(const Lanes6 (&a)[6], Matrix6d& inverse) {
   const M3 XSiY = XSi * Y;
   const M3 upper_left = Pi + XSiY;
   if (!(largest_entry(XSiY) < 1e6 * largest_entry(upper_left))) return false;
-  auto put = [&](int j, const Lanes4& t, const Lanes4& b) {
-    store(Lanes6{__builtin_shufflevector(t, b, 0, 1, 2, 4), __builtin_shufflevector(b, b, 1, 2)},
-          inverse.data() + 6 * j);
-  };
   for (int j = 0; j < 3; ++j) {
-    put(j, upper_left.col[j], -SiY.col[j]);
-    put(3 + j, -XSi.col[j], Si.col[j]);
+    put_column(inverse, j, upper_left.col[j], -SiY.col[j]);
+    put_column(inverse, 3 + j, -XSi.col[j], Si.col[j]);
   }
   return true;
 }

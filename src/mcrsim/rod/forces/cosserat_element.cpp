@@ -11,7 +11,7 @@ namespace mcrsim {
 namespace {
 
 // The element's four 6x6 blocks, each from its four 3x3 blocks, into `out` (added, or written, see ElementBlocks).
-void put(const ElementBlocks& out, const lanes::M3 (&aa)[4], const lanes::M3 (&ab)[4], const lanes::M3 (&ba)[4],
+MCRSIM_ALWAYS_INLINE void put(const ElementBlocks& out, const lanes::M3 (&aa)[4], const lanes::M3 (&ab)[4], const lanes::M3 (&ba)[4],
          const lanes::M3 (&bb)[4]) {
   lanes::add_blocks(*out.aa, aa[0], aa[1], aa[2], aa[3]);
   if (out.overwrite) {
