@@ -64,6 +64,14 @@ MCRSIM_ALWAYS_INLINE void store(const Lanes6& r, double* v) {
 MCRSIM_ALWAYS_INLINE Lanes6 operator+(const Lanes6& a, const Lanes6& b) { return {a.head + b.head, a.tail + b.tail}; }
 MCRSIM_ALWAYS_INLINE Lanes6 operator-(const Lanes6& a, const Lanes6& b) { return {a.head - b.head, a.tail - b.tail}; }
 MCRSIM_ALWAYS_INLINE Lanes6 operator*(double s, const Lanes6& a) { return {s * a.head, s * a.tail}; }
+// The 6-vector [top; bottom] of two 3-vectors, and its two halves back as 3-vectors.
+MCRSIM_ALWAYS_INLINE Lanes6 stack(const Lanes4& top, const Lanes4& bottom) {
+  return {__builtin_shufflevector(top, bottom, 0, 1, 2, 4), __builtin_shufflevector(bottom, bottom, 1, 2)};
+}
+MCRSIM_ALWAYS_INLINE Lanes4 top_half(const Lanes6& v) {
+  return __builtin_shufflevector(v.head, Lanes4{0.0, 0.0, 0.0, 0.0}, 0, 1, 2, 4);
+}
+MCRSIM_ALWAYS_INLINE Lanes4 bottom_half(const Lanes6& v) { return Lanes4{v.head[3], v.tail[0], v.tail[1], 0.0}; }
 
 // A 3x3 matrix by columns; every fourth lane is zero.
 struct M3 {
@@ -131,38 +139,18 @@ MCRSIM_ALWAYS_INLINE M3 transpose(const M3& a) {
 MCRSIM_ALWAYS_INLINE void add_columns(Eigen::Matrix<double, 6, 6>& m, int first, const M3& top, const M3& bottom) {
   for (int j = 0; j < 3; ++j) {
     double* column = m.data() + 6 * (first + j);
-    Lanes4 head;
-    Lanes2 tail;
-    std::memcpy(&head, column, sizeof head);
-    std::memcpy(&tail, column + 4, sizeof tail);
-    head += __builtin_shufflevector(top.col[j], bottom.col[j], 0, 1, 2, 4);
-    tail += __builtin_shufflevector(bottom.col[j], bottom.col[j], 1, 2);
-    std::memcpy(column, &head, sizeof head);
-    std::memcpy(column + 4, &tail, sizeof tail);
+    store(load(column) + stack(top.col[j], bottom.col[j]), column);
   }
 }
 
 // Adds [top; bottom] to a 6-vector.
 MCRSIM_ALWAYS_INLINE void add_halves(Eigen::Matrix<double, 6, 1>& v, const Lanes4& top, const Lanes4& bottom) {
-  Lanes4 head;
-  Lanes2 tail;
-  std::memcpy(&head, v.data(), sizeof head);
-  std::memcpy(&tail, v.data() + 4, sizeof tail);
-  head += __builtin_shufflevector(top, bottom, 0, 1, 2, 4);
-  tail += __builtin_shufflevector(bottom, bottom, 1, 2);
-  std::memcpy(v.data(), &head, sizeof head);
-  std::memcpy(v.data() + 4, &tail, sizeof tail);
+  store(load(v.data()) + stack(top, bottom), v.data());
 }
 
 // Writes [top; bottom] into the six-row columns `first`, first + 1 and first + 2 of a column-major 6x6 matrix.
 MCRSIM_ALWAYS_INLINE void set_columns(Eigen::Matrix<double, 6, 6>& m, int first, const M3& top, const M3& bottom) {
-  for (int j = 0; j < 3; ++j) {
-    double* column = m.data() + 6 * (first + j);
-    const Lanes4 head = __builtin_shufflevector(top.col[j], bottom.col[j], 0, 1, 2, 4);
-    const Lanes2 tail = __builtin_shufflevector(bottom.col[j], bottom.col[j], 1, 2);
-    std::memcpy(column, &head, sizeof head);
-    std::memcpy(column + 4, &tail, sizeof tail);
-  }
+  for (int j = 0; j < 3; ++j) store(stack(top.col[j], bottom.col[j]), m.data() + 6 * (first + j));
 }
 
 // A 6x6 matrix from its four 3x3 blocks.

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include "mcrsim/core/kernel.hpp"
 #include "mcrsim/core/lanes.hpp"
@@ -98,7 +97,6 @@ MCRSIM_ALWAYS_INLINE bool invert(const Lanes6 (&a)[6], Matrix6d& inverse) {
   return true;
 }
 
-
 // 3x3 inverse by the adjugate (one division); false unless |det| is above 1e-8 of the cube of the largest entry.
 MCRSIM_ALWAYS_INLINE bool invert3(const lanes::M3& a, lanes::M3& inverse) {
   using lanes::cross;
@@ -119,23 +117,15 @@ MCRSIM_ALWAYS_INLINE bool invert3(const lanes::M3& a, lanes::M3& inverse) {
 // of these inversions. It does not pivot, so it is taken only where both 3x3 inverses are well conditioned and
 // neither sum cancels badly (below); the translation block is the stiff stretch-shear and the inertia, the Schur
 // complement the bending. Otherwise (or for an arbitrary matrix) it returns false and Gauss-Jordan decides.
-// Rows 0-2 and rows 3-5 of a 6x6 column, as 3-vectors.
-MCRSIM_ALWAYS_INLINE Lanes4 top(const Lanes6& c) {
-  return __builtin_shufflevector(c.head, Lanes4{0.0, 0.0, 0.0, 0.0}, 0, 1, 2, 4);
-}
-MCRSIM_ALWAYS_INLINE Lanes4 bottom(const Lanes6& c) { return Lanes4{c.head[3], c.tail[0], c.tail[1], 0.0}; }
-// Column j of a 6x6 matrix from its rows 0-2 and 3-5.
-MCRSIM_ALWAYS_INLINE void put_column(Matrix6d& m, int j, const Lanes4& t, const Lanes4& b) {
-  store(Lanes6{__builtin_shufflevector(t, b, 0, 1, 2, 4), __builtin_shufflevector(b, b, 1, 2)}, m.data() + 6 * j);
-}
-
 MCRSIM_ALWAYS_INLINE bool invert_by_blocks(const Lanes6 (&a)[6], Matrix6d& inverse) {
+  using lanes::bottom_half;
   using lanes::largest_entry;
   using lanes::M3;
-  const M3 P{{top(a[0]), top(a[1]), top(a[2])}};
-  const M3 Q{{top(a[3]), top(a[4]), top(a[5])}};
-  const M3 R{{bottom(a[0]), bottom(a[1]), bottom(a[2])}};
-  const M3 S{{bottom(a[3]), bottom(a[4]), bottom(a[5])}};
+  using lanes::top_half;
+  const M3 P{{top_half(a[0]), top_half(a[1]), top_half(a[2])}};
+  const M3 Q{{top_half(a[3]), top_half(a[4]), top_half(a[5])}};
+  const M3 R{{bottom_half(a[0]), bottom_half(a[1]), bottom_half(a[2])}};
+  const M3 S{{bottom_half(a[3]), bottom_half(a[4]), bottom_half(a[5])}};
   M3 Pi, Si;
   if (!invert3(P, Pi)) return false;
   const M3 X = Pi * Q;
@@ -153,10 +143,7 @@ MCRSIM_ALWAYS_INLINE bool invert_by_blocks(const Lanes6 (&a)[6], Matrix6d& inver
   const M3 XSiY = XSi * Y;
   const M3 upper_left = Pi + XSiY;
   if (!(largest_entry(XSiY) < 1e6 * largest_entry(upper_left))) return false;
-  for (int j = 0; j < 3; ++j) {
-    put_column(inverse, j, upper_left.col[j], -SiY.col[j]);
-    put_column(inverse, 3 + j, -XSi.col[j], Si.col[j]);
-  }
+  lanes::set_blocks(inverse, upper_left, -XSi, -SiY, Si);
   return true;
 }
 
