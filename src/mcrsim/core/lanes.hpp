@@ -78,11 +78,6 @@ struct M3 {
   Lanes4 col[3];
 };
 
-MCRSIM_ALWAYS_INLINE M3 load(const Eigen::Matrix3d& m) {
-  M3 r;
-  for (int j = 0; j < 3; ++j) r.col[j] = Lanes4{m(0, j), m(1, j), m(2, j), 0.0};
-  return r;
-}
 // The rotation matrix of a unit quaternion (as Eigen's toRotationMatrix).
 MCRSIM_ALWAYS_INLINE M3 rotation(const Eigen::Quaterniond& q) {
   const double tx = 2.0 * q.x(), ty = 2.0 * q.y(), tz = 2.0 * q.z();

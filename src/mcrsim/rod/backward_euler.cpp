@@ -14,7 +14,6 @@
 
 namespace mcrsim {
 
-using Eigen::Matrix3d;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 

@@ -27,7 +27,6 @@ MCRSIM_ALWAYS_INLINE void put(const ElementBlocks& out, const lanes::M3 (&aa)[4]
 
 }  // namespace
 
-using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
 
