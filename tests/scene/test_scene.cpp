@@ -60,7 +60,7 @@ TEST(Scene, ReadsTheContractExample) {
   EXPECT_DOUBLE_EQ(s.solver.rayleigh_stiffness, 0.02);
   EXPECT_DOUBLE_EQ(s.solver.newton_tolerance, 1e-8);
   EXPECT_EQ(s.initial_field, Eigen::Vector3d(0, 0.02, 0));
-  EXPECT_EQ(s.emns->describe(), "uniform");
+  EXPECT_EQ(s.emns.type, EmnsSpec::Type::uniform);
 }
 
 TEST(Scene, NodeDensityGivesTheElementCount) {

@@ -55,8 +55,8 @@ std::string number_text(double v) {
 // ---------------------------------------------------------------------------------------------------------
 // Scenes
 
-SceneSource::SceneSource(std::string text, std::string label, std::filesystem::path scene_dir)
-    : text_(std::move(text)), label_(std::move(label)), scene_dir_(std::move(scene_dir)), prototype_(make()) {}
+SceneSource::SceneSource(const std::string& text, const std::string& label, const std::filesystem::path& scene_dir)
+    : prototype_(parse_scene(YamlReader::from_string(text, label), scene_dir)) {}
 
 SceneSource SceneSource::from_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -66,14 +66,12 @@ SceneSource SceneSource::from_file(const std::filesystem::path& path) {
   return SceneSource(text.str(), path.string(), path.parent_path());
 }
 
-SceneSource SceneSource::from_yaml(std::string text, std::string label, std::filesystem::path scene_dir) {
-  return SceneSource(std::move(text), std::move(label), std::move(scene_dir));
+SceneSource SceneSource::from_yaml(const std::string& text, const std::string& label,
+                                   const std::filesystem::path& scene_dir) {
+  return SceneSource(text, label, scene_dir);
 }
 
-Scene SceneSource::make() const {
-  const YamlReader root = YamlReader::from_string(text_, label_);
-  return parse_scene(root, scene_dir_);
-}
+Scene SceneSource::make() const { return prototype_; }
 
 // ---------------------------------------------------------------------------------------------------------
 // Parameters

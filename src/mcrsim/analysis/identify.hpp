@@ -33,25 +33,23 @@
 
 namespace mcrsim::analysis {
 
-// A scene kept as its YAML text and parsed afresh for every candidate, so that each simulation owns its
-// eMNS (Scene::emns is shared between copies and commanded by the simulation loop).
+// A scene parsed once; every candidate simulation starts from a copy of it (a Scene is plain data: each
+// Simulation builds its own eMNS).
 class SceneSource {
  public:
   // Reads the file once; a bad scene throws its InputError here, before any fit starts.
   static SceneSource from_file(const std::filesystem::path& path);
   // `label` names the text in errors; relative paths inside resolve against `scene_dir`.
-  static SceneSource from_yaml(std::string text, std::string label, std::filesystem::path scene_dir);
+  static SceneSource from_yaml(const std::string& text, const std::string& label,
+                               const std::filesystem::path& scene_dir);
 
-  // A fresh scene with its own eMNS.
+  // A copy of the scene, for one candidate to modify.
   Scene make() const;
   // The scene as parsed once (for reading start values, sizes and the inputs path).
   const Scene& prototype() const { return prototype_; }
 
  private:
-  SceneSource(std::string text, std::string label, std::filesystem::path scene_dir);
-  std::string text_;
-  std::string label_;
-  std::filesystem::path scene_dir_;
+  SceneSource(const std::string& text, const std::string& label, const std::filesystem::path& scene_dir);
   Scene prototype_;
 };
 

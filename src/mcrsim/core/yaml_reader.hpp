@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "mcrsim/core/value_types.hpp"
+
 namespace mcrsim {
 
 // Closed interval a value must lie in; `what` completes "expected ..." in the error message.
@@ -19,12 +21,6 @@ struct Range {
   double min = -1e300;
   double max = 1e300;
   std::string what;  // e.g. "a diameter in metres, 1e-5 .. 0.05"
-};
-
-// Pose of a frame: position (m) and unit quaternion [qx, qy, qz, qw].
-struct Pose {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
 };
 
 class YamlReader {

@@ -32,52 +32,68 @@ Eigen::VectorXd read_current_limits(const YamlReader& emns, int coils, const Eig
   return Eigen::VectorXd::Constant(coils, emns.number("max_current", range));
 }
 
-std::unique_ptr<Emns> make_current_driven(const YamlReader& emns, std::shared_ptr<const ActuationModel> model,
-                                          const Eigen::VectorXd& default_limits) {
+EmnsSettings read_settings(const YamlReader& emns, const ActuationModel& model, const Eigen::VectorXd& default_limits) {
   EmnsSettings settings;
   settings.pose = emns.pose("pose");
   settings.control =
       emns.choice("control", {"center", "magnet"}, "center") == "magnet" ? ControlPoint::magnet : ControlPoint::center;
-  const Eigen::Vector3d default_center = settings.pose.position + settings.pose.orientation * model->workspace_center();
+  const Eigen::Vector3d default_center = settings.pose.position + settings.pose.orientation * model.workspace_center();
   settings.center = emns.vector3("center", default_center);
-  settings.max_current = read_current_limits(emns, model->coil_count(), default_limits);
+  settings.max_current = read_current_limits(emns, model.coil_count(), default_limits);
   // +inf marks a coil without a limit; no limit on any coil means no limits at all.
   if (settings.max_current.size() > 0 && (settings.max_current.array() == std::numeric_limits<double>::infinity()).all()) {
     settings.max_current.resize(0);
   }
   settings.saturation = emns.choice("saturation", {"scale", "clip"}, "scale") == "clip" ? SaturationPolicy::clip
                                                                                         : SaturationPolicy::scale;
-  return std::make_unique<CurrentDrivenEmns>(std::move(model), settings);
+  return settings;
 }
 
 }  // namespace
 
-std::unique_ptr<Emns> make_emns(const YamlReader& emns, const std::filesystem::path& scene_dir) {
+EmnsSpec read_emns_spec(const YamlReader& emns, const std::filesystem::path& scene_dir) {
   const std::string type = emns.choice("type", {"uniform", "mpem", "coils", "permanent"}, "uniform");
-  std::unique_ptr<Emns> out;
-  if (type == "uniform") {
-    out = std::make_unique<UniformField>();
-  } else if (type == "mpem") {
+  EmnsSpec spec;
+  if (type == "mpem") {
     std::filesystem::path path = emns.string("calibration");
     if (path.is_relative()) path = scene_dir / path;
-    auto model = std::make_shared<MpemCalibration>(MpemCalibration::load(path.string()));
-    out = make_current_driven(emns, std::move(model), Eigen::VectorXd());
+    spec.type = EmnsSpec::Type::current_driven;
+    spec.model = std::make_shared<const MpemCalibration>(MpemCalibration::load(path.string()));
+    spec.settings = read_settings(emns, *spec.model, Eigen::VectorXd());
   } else if (type == "coils") {
-    std::shared_ptr<CoilSystem> model;
+    std::shared_ptr<const CoilSystem> coils;
     if (emns.has("system")) {
       emns.choice("system", {"default"}, "default");
       if (emns.has("coils")) emns.fail("coils", "expected either system: default or a coils list, not both");
-      model = std::make_shared<CoilSystem>(default_three_coil_system());
+      coils = std::make_shared<const CoilSystem>(default_three_coil_system());
     } else {
-      model = std::make_shared<CoilSystem>(CoilSystem::read(emns));
+      coils = std::make_shared<const CoilSystem>(CoilSystem::read(emns));
     }
-    const Eigen::VectorXd limits = model->max_current();
-    out = make_current_driven(emns, std::move(model), limits);
-  } else {
-    out = std::make_unique<PermanentMagnetSystem>(PermanentMagnetSystem::read(emns));
+    spec.type = EmnsSpec::Type::current_driven;
+    spec.settings = read_settings(emns, *coils, coils->max_current());
+    spec.model = std::move(coils);
+  } else if (type == "permanent") {
+    spec.type = EmnsSpec::Type::permanent;
+    spec.magnets = PermanentMagnetSystem::read(emns);
   }
   emns.finish();
-  return out;
+  return spec;
+}
+
+std::unique_ptr<Emns> make_emns(const EmnsSpec& spec) {
+  switch (spec.type) {
+    case EmnsSpec::Type::current_driven:
+      return std::make_unique<CurrentDrivenEmns>(spec.model, spec.settings);
+    case EmnsSpec::Type::permanent:
+      return std::make_unique<PermanentMagnetSystem>(spec.magnets);
+    case EmnsSpec::Type::uniform:
+      break;
+  }
+  return std::make_unique<UniformField>();
+}
+
+std::unique_ptr<Emns> make_emns(const YamlReader& emns, const std::filesystem::path& scene_dir) {
+  return make_emns(read_emns_spec(emns, scene_dir));
 }
 
 }  // namespace mcrsim

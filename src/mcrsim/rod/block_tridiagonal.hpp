@@ -5,10 +5,9 @@
 #include <Eigen/Core>
 #include <vector>
 
-namespace mcrsim {
+#include "mcrsim/core/value_types.hpp"
 
-using Vector6d = Eigen::Matrix<double, 6, 1>;
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
+namespace mcrsim {
 
 class BlockTridiagonal {
  public:

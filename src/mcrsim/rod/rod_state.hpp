@@ -4,7 +4,7 @@
 #include <Eigen/Geometry>
 #include <vector>
 
-#include "mcrsim/core/yaml_reader.hpp"
+#include "mcrsim/core/value_types.hpp"
 #include "mcrsim/rod/instrument.hpp"
 
 namespace mcrsim {

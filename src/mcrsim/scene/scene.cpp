@@ -142,7 +142,7 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
   const YamlReader emns = root.optional_map("emns").value_or(YamlReader(YAML::Node(YAML::NodeType::Map), root.file(), "emns"));
   scene.initial_field = emns.vector3("field", Eigen::Vector3d::Zero());
   if (scene.initial_field.norm() > 1.0) emns.fail("field", "expected a field in tesla below 1 T (SI units: 0.02 for 20 mT)");
-  scene.emns = make_emns(emns, scene_dir);
+  scene.emns = read_emns_spec(emns, scene_dir);
 
   for (const YamlReader& env : root.optional_sequence_of_maps("environment")) {
     EnvironmentMesh m;

@@ -1,14 +1,14 @@
 #pragma once
-// A scene file (YAML, SI units) read into plain data, every key checked: see PRODUCT.md's scene contract.
+// A scene file (YAML, SI units) read into plain, copyable data, every key checked once; the scene format is
+// described in docs/architecture.md and the shipped examples are in scenes/.
 #include <Eigen/Core>
 #include <filesystem>
-#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "mcrsim/core/yaml_reader.hpp"
-#include "mcrsim/field/magnetic_field.hpp"
+#include "mcrsim/field/emns_factory.hpp"
 #include "mcrsim/rod/backward_euler.hpp"
 #include "mcrsim/rod/instrument.hpp"
 
@@ -52,7 +52,7 @@ struct Scene {
   bool base_given = false;
   std::optional<std::filesystem::path> inputs;
   int shape_every = 10;  // steps between recorded shapes
-  std::shared_ptr<Emns> emns;
+  EmnsSpec emns;  // what the eMNS is; each Simulation builds its own from it
 };
 
 // Reads and checks a scene file; errors name the file, the key and what was expected.

@@ -47,8 +47,8 @@ using Controller = std::function<InputSample(const Simulation&)>;
 
 // Simulates `scene` and records tip.csv, shapes.csv (every scene.shape_every steps), inputs_applied.csv and
 // summary.json into `out`. A SimulationError stops the run and is returned in RunResult::error; an
-// unwritable folder throws InputError. The scene's eMNS is commanded by the run: give each concurrent run
-// its own Scene. With a `controller` its commands replace `inputs` (inputs_applied.csv records them).
+// unwritable folder throws InputError. The run builds its own eMNS from the scene, so concurrent runs may
+// share one Scene. With a `controller` its commands replace `inputs` (inputs_applied.csv records them).
 // `generated`: the scene's anatomy when the caller already generated it.
 RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double duration, const std::filesystem::path& out,
                     const ProgressCallback& progress = {}, const Controller& controller = {},

@@ -51,7 +51,8 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
 Simulation::Simulation(const Scene& scene, InputSchedule inputs, const anatomy::Anatomy* given)
     : scene_(scene),
       inputs_(std::move(inputs)),
-      rod_(discretize(scene.instrument.segments, scene.instrument.magnets)) {
+      rod_(discretize(scene.instrument.segments, scene.instrument.magnets)),
+      emns_(make_emns(scene.emns)) {
   // A task's anatomy gives the default entry pose and the target region.
   std::optional<anatomy::Anatomy> generated;
   if (!scene_.anatomy.empty()) {
@@ -79,7 +80,7 @@ Simulation::Simulation(const Scene& scene, InputSchedule inputs, const anatomy::
   prescribe_outside_nodes();
   previous_tip_ = state_.position.back();
   command_ = inputs_.at(0.0);
-  scene_.emns->command(command_.field, distal_magnet_position());
+  emns_->command(command_.field, distal_magnet_position());
 }
 
 void Simulation::prescribe_outside_nodes() {
@@ -120,7 +121,7 @@ void Simulation::solve_step(double dt, int depth) {
   if (depth < split_) return solve_in_halves(dt, depth);
   const RodState start = state_;
   // 4. Implicit free motion (magnetic wrenches inside the Newton solve).
-  const StepStats stats = stepper_->step(state_, dt, *scene_.emns, loads_);
+  const StepStats stats = stepper_->step(state_, dt, *emns_, loads_);
   totals_.newton_iterations += stats.iterations;
   totals_.substeps += stats.substeps - 1;
   contacts_.clear();
@@ -186,7 +187,7 @@ void Simulation::solve_step(double dt, int depth) {
   // pushing back on the instrument included).
   if (advancer_) {
     const std::vector<Vector6d>& residual =
-        contacts_.empty() ? stepper_->last_residual() : stepper_->residual_at(start, state_, dt, *scene_.emns, loads_);
+        contacts_.empty() ? stepper_->last_residual() : stepper_->residual_at(start, state_, dt, *emns_, loads_);
     const Eigen::Vector3d axis = scene_.instrument.base.orientation * Eigen::Vector3d::UnitX();
     advancer_force_ = 0.0;
     for (const PrescribedNode& p : loads_.prescribed) {
@@ -226,7 +227,7 @@ void Simulation::step(const InputSample& command) {
     prescribe_outside_nodes();
   }
   // 2. Currents from the desired field.
-  scene_.emns->command(command_.field, distal_magnet_position());
+  emns_->command(command_.field, distal_magnet_position());
   // 3-7. Field at each magnet, free motion, contacts.
   finest_ = 0;
   solve_step(dt, 0);

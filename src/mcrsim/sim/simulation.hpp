@@ -44,10 +44,10 @@ class Simulation {
   const Scene& scene() const { return scene_; }
   const Rod& rod() const { return rod_; }
   const RodState& state() const { return state_; }
-  const Emns& emns() const { return *scene_.emns; }
+  const Emns& emns() const { return *emns_; }
   const InputSample& command() const { return command_; }
   const SimulationTotals& totals() const { return totals_; }
-  RodEnergy energy() const { return stepper_->energy(state_, *scene_.emns); }
+  RodEnergy energy() const { return stepper_->energy(state_, *emns_); }
   // World position of the most distal magnet (the tip when there are none).
   Eigen::Vector3d distal_magnet_position() const;
 
@@ -72,6 +72,7 @@ class Simulation {
   InputSchedule inputs_;
   Rod rod_;
   RodState state_;
+  std::unique_ptr<Emns> emns_;  // built from scene_.emns; holds the commanded currents
   std::unique_ptr<BackwardEulerStepper> stepper_;
   std::unique_ptr<RodContactSolver> contact_;
   StepLoads loads_;
