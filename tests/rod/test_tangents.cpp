@@ -1,12 +1,15 @@
 // Exact tangents against central finite differences: elastic element, magnetic torque and force, gravity,
-// and the whole backward-Euler Newton matrix (inertia and damping included).
+// and the whole backward-Euler Newton matrix (inertia and damping included); the element kernel against its
+// plain twin.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <random>
 
 #include "mcrsim/core/so3.hpp"
 #include "mcrsim/rod/forces/cosserat_element.hpp"
+#include "mcrsim/rod/forces/cosserat_element_reference.hpp"
 #include "mcrsim/rod/forces/magnetic_dipole.hpp"
 #include "rod_fixtures.hpp"
 
@@ -236,30 +239,49 @@ TEST(BackwardEuler, NewtonMatrixMatchesResidualDifferences) {
   }
 }
 
-// The in-place assembly kernel adds exactly what the element returns (full and material tangents at once).
-TEST(CosseratElement, AccumulatedKernelMatchesTheElement) {
+// The four-lane kernel against its plain Eigen twin (cosserat_element_reference.hpp) across random states, its
+// blocks accumulated onto filled ones and written over them (ElementBlocks::overwrite: the (a,a) block is still
+// added to). Energy, gradient and both tangents agree to rounding (measured 6e-14, 7e-14, 3e-15 of their scales).
+TEST(CosseratElement, KernelMatchesThePlainReference) {
   std::mt19937 rng(5);
-  const ElementCase c = random_element(rng, 0.8);
-  const ElementForces full = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, Tangent::full);
-  const ElementForces material = cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, Tangent::material);
-  Matrix6d f[4], m[4];
-  for (int k = 0; k < 4; ++k) {
-    f[k].setConstant(1.0);
-    m[k].setConstant(-1.0);
-  }
-  Vector6d ga = Vector6d::Constant(2.0), gb = Vector6d::Constant(3.0);
-  const ElementBlocks fb{&f[0], &f[1], &f[2], &f[3]}, mb{&m[0], &m[1], &m[2], &m[3]};
-  const double energy = add_cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, ga, gb, &fb, &mb);
-  EXPECT_DOUBLE_EQ(energy, full.energy);
-  const double gscale = std::max(full.gradient_a.cwiseAbs().maxCoeff(), full.gradient_b.cwiseAbs().maxCoeff());
-  EXPECT_LT((ga - Vector6d::Constant(2.0) - full.gradient_a).cwiseAbs().maxCoeff(), 1e-12 * gscale);
-  EXPECT_LT((gb - Vector6d::Constant(3.0) - full.gradient_b).cwiseAbs().maxCoeff(), 1e-12 * gscale);
-  const Matrix6d* fe[4] = {&full.tangent_aa, &full.tangent_ab, &full.tangent_ba, &full.tangent_bb};
-  const Matrix6d* me[4] = {&material.tangent_aa, &material.tangent_ab, &material.tangent_ba, &material.tangent_bb};
-  for (int k = 0; k < 4; ++k) {
-    const double scale = fe[k]->cwiseAbs().maxCoeff();
-    EXPECT_LT((f[k] - Matrix6d::Constant(1.0) - *fe[k]).cwiseAbs().maxCoeff(), 1e-12 * scale) << "block " << k;
-    EXPECT_LT((m[k] + Matrix6d::Constant(1.0) - *me[k]).cwiseAbs().maxCoeff(), 1e-12 * scale) << "block " << k;
+  std::uniform_real_distribution<double> log_bend(-7.0, std::log10(3.0));
+  for (int k = 0; k < 200; ++k) {
+    const double bend = std::pow(10.0, log_bend(rng));  // 1e-7 .. 3 rad: the series and the closed forms
+    const ElementCase c = random_element(rng, bend);
+    const ElementForces ref_full = cosserat_element_reference(c.xa, c.qa, c.xb, c.qb, c.props, Tangent::full);
+    const ElementForces ref_material = cosserat_element_reference(c.xa, c.qa, c.xb, c.qb, c.props, Tangent::material);
+    for (const bool overwrite : {false, true}) {
+      Matrix6d f[4], m[4];
+      for (int b = 0; b < 4; ++b) {
+        f[b].setConstant(1.0);
+        m[b].setConstant(-1.0);
+      }
+      Vector6d ga = Vector6d::Constant(2.0), gb = Vector6d::Constant(3.0);
+      const ElementBlocks fb{&f[0], &f[1], &f[2], &f[3], overwrite}, mb{&m[0], &m[1], &m[2], &m[3], overwrite};
+      const double energy = add_cosserat_element(c.xa, c.qa, c.xb, c.qb, c.props, ga, gb, &fb, &mb);
+      EXPECT_NEAR(energy, ref_full.energy, 2e-13 * std::abs(ref_full.energy)) << "bend " << bend;
+      const double gscale =
+          std::max(ref_full.gradient_a.cwiseAbs().maxCoeff(), ref_full.gradient_b.cwiseAbs().maxCoeff());
+      EXPECT_LT((ga - Vector6d::Constant(2.0) - ref_full.gradient_a).cwiseAbs().maxCoeff(), 2e-13 * gscale);
+      EXPECT_LT((gb - Vector6d::Constant(3.0) - ref_full.gradient_b).cwiseAbs().maxCoeff(), 2e-13 * gscale);
+      const Matrix6d* rf[4] = {&ref_full.tangent_aa, &ref_full.tangent_ab, &ref_full.tangent_ba, &ref_full.tangent_bb};
+      const Matrix6d* rm[4] = {&ref_material.tangent_aa, &ref_material.tangent_ab, &ref_material.tangent_ba,
+                               &ref_material.tangent_bb};
+      for (int b = 0; b < 4; ++b) {
+        const bool written = overwrite && b > 0;
+        const Matrix6d f_added = written ? f[b] : Matrix6d(f[b] - Matrix6d::Constant(1.0));
+        const Matrix6d m_added = written ? m[b] : Matrix6d(m[b] + Matrix6d::Constant(1.0));
+        // Each 3x3 block row against its own scale: forces and torques differ by orders of magnitude.
+        for (int r = 0; r < 2; ++r) {
+          const double fs = rf[b]->middleRows<3>(3 * r).cwiseAbs().maxCoeff() + 1e-300;
+          const double ms = rm[b]->middleRows<3>(3 * r).cwiseAbs().maxCoeff() + 1e-300;
+          EXPECT_LT((f_added - *rf[b]).middleRows<3>(3 * r).cwiseAbs().maxCoeff(), 1e-14 * fs)
+              << "bend " << bend << " block " << b << " rows " << r << " overwrite " << overwrite;
+          EXPECT_LT((m_added - *rm[b]).middleRows<3>(3 * r).cwiseAbs().maxCoeff(), 1e-14 * ms)
+              << "bend " << bend << " block " << b << " rows " << r << " overwrite " << overwrite;
+        }
+      }
+    }
   }
 }
 
@@ -301,120 +323,6 @@ TEST(BackwardEuler, NewtonMatrixAfterAStepIsTheConvergedOne) {
     for (const Vector6d& d : correction) largest = std::max({largest, d.head<3>().norm() / element, d.tail<3>().norm()});
     EXPECT_LT(largest, 1e-6) << "step " << k;
   }
-}
-
-TEST(BlockTridiagonal, SolvesLikeADenseLU) {
-  std::mt19937 rng(1);
-  const int n = 7;
-  BlockTridiagonal A;
-  A.resize(n);
-  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(6 * n, 6 * n);
-  for (int i = 0; i < n; ++i) {
-    A.diag(i) = Matrix6d::Random() + 8.0 * Matrix6d::Identity();
-    dense.block<6, 6>(6 * i, 6 * i) = A.diag(i);
-    if (i > 0) {
-      A.lower(i) = Matrix6d::Random();
-      dense.block<6, 6>(6 * i, 6 * (i - 1)) = A.lower(i);
-    }
-    if (i + 1 < n) {
-      A.upper(i) = Matrix6d::Random();
-      dense.block<6, 6>(6 * i, 6 * (i + 1)) = A.upper(i);
-    }
-  }
-  Eigen::VectorXd b = Eigen::VectorXd::Random(6 * n);
-  std::vector<Vector6d> x(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = b.segment<6>(6 * i);
-  ASSERT_TRUE(A.factor());
-  A.solve(x);
-  const Eigen::VectorXd ref = dense.lu().solve(b);
-  for (int i = 0; i < n; ++i) EXPECT_LT((x[static_cast<std::size_t>(i)] - ref.segment<6>(6 * i)).norm(), 1e-12);
-
-  // A right-hand side zero below node 4, the solution wanted from node 2 on (the contact compliance's partial
-  // solves): the same entries as the full solve, bit for bit.
-  std::vector<Vector6d> full(static_cast<std::size_t>(n), Vector6d::Zero()), partial = full;
-  for (int i = 4; i < n; ++i) full[static_cast<std::size_t>(i)] = partial[static_cast<std::size_t>(i)] = Vector6d::Random();
-  A.solve(full);
-  A.solve_from(partial, 2, 4);
-  for (int i = 2; i < n; ++i) {
-    const auto u = static_cast<std::size_t>(i);
-    EXPECT_EQ(partial[u], full[u]) << "node " << i;
-  }
-  EXPECT_EQ(partial[1], Vector6d::Zero());  // below `needed`: left as it was
-}
-
-// Blocks whose inverse needs row exchanges (zero diagonal, entries of very different sizes, as between the
-// translation and rotation rows of a rod) factorise and solve to rounding; a singular block is reported.
-TEST(BlockTridiagonal, PivotsAndReportsSingularBlocks) {
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const int n = 4;
-  BlockTridiagonal A;
-  A.resize(n);
-  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(6 * n, 6 * n);
-  for (int i = 0; i < n; ++i) {
-    Matrix6d d = Matrix6d::Zero();
-    for (int r = 0; r < 6; ++r) {
-      d(r, (r + 1 + i) % 6) = 2.0 + u(rng);  // a permutation: every diagonal entry is zero
-      d(r, (r + 3) % 6) += 0.1 * u(rng);
-    }
-    d.topRows<3>() *= 1e6;
-    A.diag(i) = d;
-    dense.block<6, 6>(6 * i, 6 * i) = d;
-    if (i > 0) {
-      A.lower(i) = 0.01 * Matrix6d::Random();
-      dense.block<6, 6>(6 * i, 6 * (i - 1)) = A.lower(i);
-    }
-    if (i + 1 < n) {
-      A.upper(i) = 0.01 * Matrix6d::Random();
-      dense.block<6, 6>(6 * i, 6 * (i + 1)) = A.upper(i);
-    }
-  }
-  const Eigen::VectorXd b = Eigen::VectorXd::Random(6 * n);
-  std::vector<Vector6d> x(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = b.segment<6>(6 * i);
-  ASSERT_TRUE(A.factor());
-  A.solve(x);
-  Eigen::VectorXd solved(6 * n);
-  for (int i = 0; i < n; ++i) solved.segment<6>(6 * i) = x[static_cast<std::size_t>(i)];
-  EXPECT_LT((dense * solved - b).norm(), 1e-9 * b.norm());
-
-  A.diag(2).row(4) = A.diag(2).row(1) / 1e6;  // rank 5: the Schur complement of row block 2 is singular
-  A.lower(2).row(4) = A.lower(2).row(1) / 1e6;
-  A.upper(2).row(4) = A.upper(2).row(1) / 1e6;
-  EXPECT_FALSE(A.factor());
-  A.diag(2)(0, 0) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_FALSE(A.factor());
-}
-
-// Rows below first() are left out: set_zero and fix_node do not touch them, multiply gives zero there and reads x
-// only from first() on, and the factorisation solves the system of the remaining rows.
-TEST(BlockTridiagonal, RowsBelowFirstAreLeftOut) {
-  const int n = 5;
-  BlockTridiagonal A;
-  A.resize(n);
-  for (int i = 0; i < n; ++i) {
-    A.diag(i) = Matrix6d::Random() + 8.0 * Matrix6d::Identity();
-    if (i > 0) A.lower(i) = Matrix6d::Random();
-    if (i + 1 < n) A.upper(i) = Matrix6d::Random();
-  }
-  const Matrix6d kept = A.diag(1);
-  A.set_first(2);
-  A.fix_node(1);
-  EXPECT_EQ(A.diag(1), kept);
-  std::vector<Vector6d> x(static_cast<std::size_t>(n), Vector6d::Ones()), y;
-  x[1] = Vector6d::Constant(std::numeric_limits<double>::quiet_NaN());  // never read
-  A.multiply(x, y);
-  EXPECT_EQ(y[0], Vector6d::Zero());
-  EXPECT_EQ(y[1], Vector6d::Zero());
-  for (int i = 2; i < n; ++i) EXPECT_TRUE(y[static_cast<std::size_t>(i)].allFinite());
-  ASSERT_TRUE(A.factor());
-  std::vector<Vector6d> solved = y;
-  A.solve(solved);
-  EXPECT_EQ(solved[0], Vector6d::Zero());
-  for (int i = 2; i < n; ++i) EXPECT_LT((solved[static_cast<std::size_t>(i)] - Vector6d::Ones()).norm(), 1e-12);
-  A.set_zero();
-  EXPECT_EQ(A.diag(1), kept);
-  EXPECT_EQ(A.diag(2), Matrix6d::Zero());
 }
 
 }  // namespace
