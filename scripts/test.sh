@@ -2,18 +2,35 @@
 # Installs the dependencies, builds mcrsim with warnings as errors and runs the whole test suite.
 #   scripts/test.sh              Release build in build/
 #   scripts/test.sh --sanitize   AddressSanitizer + UndefinedBehaviorSanitizer build in build-sanitize/
+#   scripts/test.sh --check      the unit tests (core, field, rod, contact) with assertions on (Debug, -O1), the
+#                                portable kernels only and the outside data hidden, in build-check/
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
-if [ "${1:-}" = "--sanitize" ]; then
-  dir=build-sanitize
-  flags=(-DCMAKE_BUILD_TYPE=Release -DMCRSIM_SANITIZE=ON -DMCRSIM_BUILD_BENCHMARKS=OFF)
-  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-else
-  dir=build
-  flags=(-DCMAKE_BUILD_TYPE=Release)
-fi
-cmake -S . -B "$dir" -G Ninja -DMCRSIM_WERROR=ON "${flags[@]}"
+launcher=()
+command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+case "${1:-}" in
+  --sanitize)
+    dir=build-sanitize
+    flags=(-DCMAKE_BUILD_TYPE=Release -DMCRSIM_SANITIZE=ON -DMCRSIM_BUILD_BENCHMARKS=OFF)
+    export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+    ;;
+  --check)
+    dir=build-check
+    flags=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1" "-DCMAKE_CXX_FLAGS=-DMCRSIM_PORTABLE_KERNELS"
+           "-DMCRSIM_ONLY=core;field;rod;contact" -DMCRSIM_BUILD_BENCHMARKS=OFF)
+    export MCRSIM_SHARED_DIR="$PWD/$dir/no-shared-data"
+    ;;
+  "")
+    dir=build
+    flags=(-DCMAKE_BUILD_TYPE=Release)
+    ;;
+  *)
+    echo "usage: scripts/test.sh [--sanitize | --check]" >&2
+    exit 2
+    ;;
+esac
+cmake -S . -B "$dir" -G Ninja -DMCRSIM_WERROR=ON "${launcher[@]}" "${flags[@]}"
 cmake --build "$dir" -j2
 # One test at a time: several tests write fixture files under the system temp folder.
 ctest --test-dir "$dir" --output-on-failure

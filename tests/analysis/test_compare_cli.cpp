@@ -14,6 +14,7 @@
 
 #include "../temp_folder.hpp"
 #include "mcrsim/analysis/tip_comparison.hpp"
+#include "shared_data.hpp"
 
 namespace mcrsim::analysis {
 namespace {
@@ -66,7 +67,7 @@ void write_small_case(const fs::path& dir) {
 }
 
 TEST(CompareCli, JsonMatchesTheLibraryAndTableII) {
-  const fs::path data = fs::path(MCRSIM_SHARED_DIR) / "data/validation/calibration_9978";
+  const fs::path data = test::shared_dir() / "data/validation/calibration_9978";
   for (const char* name : {"experiment_tracked.csv", "sofa_simulated.csv"}) {
     if (!fs::exists(data / name)) GTEST_SKIP() << "missing shared data file " << (data / name);
   }

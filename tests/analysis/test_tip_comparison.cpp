@@ -9,6 +9,7 @@
 
 #include "mcrsim/analysis/tip_comparison.hpp"
 #include "mcrsim/core/error.hpp"
+#include "shared_data.hpp"
 
 namespace mcrsim::analysis {
 namespace {
@@ -140,7 +141,7 @@ TEST(TipComparison, WindowWithoutSamplesIsAnInputError) {
 
 // The paper's Table II, calibration row, from the published tracked experiment and reference simulation.
 TEST(TipComparison, CalibrationExperimentReproducesTableII) {
-  const std::filesystem::path dir = std::filesystem::path(MCRSIM_SHARED_DIR) / "data/validation/calibration_9978";
+  const std::filesystem::path dir = test::shared_dir() / "data/validation/calibration_9978";
   for (const char* name : {"experiment_tracked.csv", "sofa_simulated.csv"}) {
     if (!std::filesystem::exists(dir / name)) GTEST_SKIP() << "missing shared data file " << (dir / name);
   }

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "mcrsim/contact/triangle_mesh.hpp"
+#include "shared_data.hpp"
 
 namespace mcrsim::test {
 
@@ -170,7 +171,7 @@ class TempDir {
 };
 
 inline std::filesystem::path shared_mesh(const std::string& name) {
-  return std::filesystem::path(MCRSIM_SHARED_DIR) / "data" / "meshes" / name;
+  return test::shared_dir() / "data" / "meshes" / name;
 }
 
 // Signed volume (divergence theorem): positive when the normals point out of the enclosed region.

@@ -4,11 +4,12 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include "shared_data.hpp"
 
 namespace mcrsim::test {
 
 inline std::string navion_file(const std::string& name) {
-  return std::string(MCRSIM_SHARED_DIR) + "/data/navion/" + name;
+  return (test::shared_dir() / "data" / "navion" / name).string();
 }
 inline bool have_file(const std::string& path) { return std::filesystem::exists(path); }
 

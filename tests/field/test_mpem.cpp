@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include "field_test_util.hpp"
@@ -267,7 +268,8 @@ TEST(Mpem, YamlRoundTripIsExact) {
       EXPECT_EQ(a.interior, b.interior);
       EXPECT_EQ(a.exterior, b.exterior);
       EXPECT_EQ(a.position, b.position);
-      EXPECT_LE((a.direction - b.direction).norm(), 1e-16);  // re-normalised on load
+      // Re-normalised on load: a unit vector divided by its computed norm moves by a few ulps.
+      EXPECT_LE((a.direction - b.direction).norm(), 4.0 * std::numeric_limits<double>::epsilon());
     }
   }
 }

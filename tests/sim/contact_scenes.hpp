@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "../temp_folder.hpp"
+#include "shared_data.hpp"
 
 namespace mcrsim::test {
 
@@ -76,6 +77,6 @@ inline std::vector<Triangle> ceiling_plate(double half, double height) {
   return {{p0, p2, p1}, {p0, p3, p2}};
 }
 
-inline std::string shared_data_dir() { return MCRSIM_SHARED_DIR "/data"; }
+inline std::string shared_data_dir() { return (test::shared_dir() / "data").string(); }
 
 }  // namespace mcrsim::test

@@ -20,6 +20,7 @@
 #include "mcrsim/tracking/marker_tracker.hpp"
 #include "mcrsim/tracking/phantom_layer.hpp"
 #include "mcrsim/tracking/top_view_renderer.hpp"
+#include "shared_data.hpp"
 
 namespace mcrsim::tracking {
 namespace {
@@ -256,7 +257,7 @@ TEST(PhantomLayer, TrackingRecoversTheTipOverTheFreeformPhantom) {
 }
 
 TEST(PhantomLayer, SharedFreeformPhantomMeshIsDrawnAndTracked) {
-  const fs::path file = fs::path(MCRSIM_SHARED_DIR) / "data" / "meshes" / "flat_model_circles.stl";
+  const fs::path file = test::shared_dir() / "data" / "meshes" / "flat_model_circles.stl";
   if (!fs::exists(file)) GTEST_SKIP() << "shared mesh not found: " << file;
   MeshPlacement placement;
   placement.scale = 1e-3;  // the file is in millimetres, its channel between z = 0 and 4 mm
