@@ -9,6 +9,7 @@ packages=(
   libassimp-dev libceres-dev libopencv-dev
   libopenvdb-dev libboost-iostreams-dev libcgal-dev libtinyxml2-dev
   python3 python3-numpy python3-matplotlib
+  libopenmpi-dev openmpi-bin
 )
 missing=()
 for p in "${packages[@]}"; do

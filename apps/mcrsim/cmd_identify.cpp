@@ -1,6 +1,7 @@
 // mcrsim identify SCENE --inputs I.csv --experiment E.csv --fit NAME,NAME [--start V,V] [--bounds LO:HI,LO:HI]
 //   [--window T0,T1] [--sim-shift S] [--resample DT] [--offset DX,DY] [--position-weight W] [--angle-weight W]
 //   [--jobs N] [--max-iterations N] [--stages N] [--out report.json] [--quiet]
+// Under mpirun (or srun) the candidate simulations are spread over the ranks; rank 0 reports.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -9,13 +10,15 @@
 #include <iostream>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
-#include "mcrsim/analysis/identify.hpp"
 #include "mcrsim/analysis/tip_series.hpp"
+#include "mcrsim/cluster/task_farm.hpp"
 #include "mcrsim/core/error.hpp"
+#include "mcrsim/identify/identify.hpp"
 #include "mcrsim/sim/inputs.hpp"
 
 namespace mcrsim::app {
@@ -60,58 +63,65 @@ std::string values_text(const std::vector<double>& values) {
   return s;
 }
 
-int run_identify(const IdentifyArgs& args) {
+int run_identify(const IdentifyArgs& args, const cluster::Session& session) {
   using namespace mcrsim::analysis;
-  // Every input is read and checked before the first simulation.
-  const SceneSource scene = SceneSource::from_file(args.scene);
-  const Scene& prototype = scene.prototype();
-  if (args.inputs.empty() && !prototype.inputs) {
-    throw InputError(args.scene, "inputs", "an inputs file: the scene's `inputs` key or --inputs");
-  }
-  const InputSchedule inputs = InputSchedule::load(args.inputs.empty() ? *prototype.inputs : std::filesystem::path(args.inputs));
-  const TipSeries experiment = read_tip_series(args.experiment);
-
+  // Every input is read and checked before the first simulation, on every rank of an MPI job.
+  std::optional<SceneSource> source;
+  std::optional<InputSchedule> schedule;
+  TipSeries experiment;
   IdentifyOptions options;
-  const std::vector<FitParameter> parameters = parse_fit_parameters(args.fit, prototype, "--fit");
-  if (!args.start.empty() && args.start.size() != parameters.size()) {
-    throw InputError("command line", "--start",
-                     fmt::format("{} values, one per fitted parameter, got {}", parameters.size(), args.start.size()));
-  }
-  if (!args.bounds.empty() && args.bounds.size() != parameters.size()) {
-    throw InputError("command line", "--bounds",
-                     fmt::format("{} LO:HI pairs, one per fitted parameter, got {}", parameters.size(), args.bounds.size()));
-  }
-  for (std::size_t i = 0; i < parameters.size(); ++i) {
-    FitSetup s;
-    s.parameter = parameters[i];
-    s.start = args.start.empty() ? parameter_value(prototype, parameters[i]) : args.start[i];
-    const Eigen::Vector2d bounds = default_bounds(parameters[i]);
-    s.lower = bounds.x();
-    s.upper = bounds.y();
-    if (!args.bounds.empty()) {
-      const std::string& item = args.bounds[i];
-      const std::size_t colon = item.find(':');
-      if (colon == std::string::npos) {
-        throw InputError("command line", "--bounds", "LO:HI for each fitted parameter, got '" + item + "'");
-      }
-      s.lower = parse_bound(item.substr(0, colon), item);
-      s.upper = parse_bound(item.substr(colon + 1), item);
+  cluster::check_on_all_ranks(session, [&] {
+    source.emplace(SceneSource::from_file(args.scene));
+    const Scene& prototype = source->prototype();
+    if (args.inputs.empty() && !prototype.inputs) {
+      throw InputError(args.scene, "inputs", "an inputs file: the scene's `inputs` key or --inputs");
     }
-    options.parameters.push_back(s);
-  }
-  if (!args.window.empty()) options.compare.window = Eigen::Vector2d(args.window[0], args.window[1]);
-  options.compare.sim_shift = args.sim_shift;
-  options.compare.resample_period = args.resample;
-  if (!args.offset.empty()) options.compare.experiment_offset = {args.offset[0], args.offset[1]};
-  options.position_weight = args.position_weight;
-  options.angle_weight = args.angle_weight;
-  options.jobs = args.jobs;
-  options.max_iterations = args.max_iterations;
-  options.stages = args.stages;
-  options.difference_step = args.difference_step;
+    schedule.emplace(InputSchedule::load(args.inputs.empty() ? *prototype.inputs : std::filesystem::path(args.inputs)));
+    experiment = read_tip_series(args.experiment);
+
+    const std::vector<FitParameter> parameters = parse_fit_parameters(args.fit, prototype, "--fit");
+    if (!args.start.empty() && args.start.size() != parameters.size()) {
+      throw InputError("command line", "--start",
+                       fmt::format("{} values, one per fitted parameter, got {}", parameters.size(), args.start.size()));
+    }
+    if (!args.bounds.empty() && args.bounds.size() != parameters.size()) {
+      throw InputError("command line", "--bounds",
+                       fmt::format("{} LO:HI pairs, one per fitted parameter, got {}", parameters.size(), args.bounds.size()));
+    }
+    for (std::size_t i = 0; i < parameters.size(); ++i) {
+      FitSetup s;
+      s.parameter = parameters[i];
+      s.start = args.start.empty() ? parameter_value(prototype, parameters[i]) : args.start[i];
+      const Eigen::Vector2d bounds = default_bounds(parameters[i]);
+      s.lower = bounds.x();
+      s.upper = bounds.y();
+      if (!args.bounds.empty()) {
+        const std::string& item = args.bounds[i];
+        const std::size_t colon = item.find(':');
+        if (colon == std::string::npos) {
+          throw InputError("command line", "--bounds", "LO:HI for each fitted parameter, got '" + item + "'");
+        }
+        s.lower = parse_bound(item.substr(0, colon), item);
+        s.upper = parse_bound(item.substr(colon + 1), item);
+      }
+      options.parameters.push_back(s);
+    }
+    if (!args.window.empty()) options.compare.window = Eigen::Vector2d(args.window[0], args.window[1]);
+    options.compare.sim_shift = args.sim_shift;
+    options.compare.resample_period = args.resample;
+    if (!args.offset.empty()) options.compare.experiment_offset = {args.offset[0], args.offset[1]};
+    options.position_weight = args.position_weight;
+    options.angle_weight = args.angle_weight;
+    options.jobs = args.jobs;
+    options.max_iterations = args.max_iterations;
+    options.stages = args.stages;
+    options.difference_step = args.difference_step;
+  });
+  const SceneSource& scene = *source;
+  const InputSchedule& inputs = *schedule;
 
   const bool terminal = isatty(STDERR_FILENO) != 0;
-  if (!args.quiet) {
+  if (!args.quiet && session.rank() == 0) {
     options.progress = [terminal](const IdentifyProgress& p) {
       std::fprintf(stderr, "%sstage %d, %3d %s  objective %.6g  %.2f mm  %.2f deg  [%s]  %ld sims  %.1f s%s", terminal ? "\r\033[K" : "",
                    p.stage, p.iteration, p.step_accepted ? "  " : "x ", p.objective, 1e3 * p.mean_position_error,
@@ -121,7 +131,8 @@ int run_identify(const IdentifyArgs& args) {
     };
   }
 
-  const IdentifyResult result = identify(scene, inputs, experiment, options);
+  const IdentifyResult result = identify(session, scene, inputs, experiment, options);
+  if (session.rank() != 0) return 0;
   if (!args.quiet && terminal) std::fprintf(stderr, "\n");
 
   const nlohmann::json report = to_json(result);
@@ -147,6 +158,16 @@ int run_identify(const IdentifyArgs& args) {
   return 0;
 }
 
+int run_identify(const IdentifyArgs& args) {
+  // MPI starts here (when an MPI launcher started the process) and ends when the command returns.
+  const cluster::Session session;
+  try {
+    return run_identify(args, session);
+  } catch (const cluster::PeerFailed& e) {
+    return e.status;  // the rank that found the bad input said why
+  }
+}
+
 Command add_identify_command(CLI::App& parent) {
   auto* cmd = parent.add_subcommand(
       "identify", "Fit simulation parameters (Young's moduli, remanence, damping) to a tracked experiment");
@@ -155,8 +176,9 @@ Command add_identify_command(CLI::App& parent) {
   cmd->add_option("--inputs", args->inputs, "Recorded inputs CSV (default: the scene's)");
   cmd->add_option("--experiment", args->experiment, "Tracked tip (t,x,y,ang), a topic dump or a tip.csv")->required();
   cmd->add_option("--fit", args->fit,
-                  "Parameters, comma-separated: segments[i].young_modulus, magnets[i].remanence, "
-                  "magnets[*].remanence, contact.friction, damping.rayleigh_stiffness, damping.rayleigh_mass")
+                  "Parameters, comma-separated scene key paths: instrument.segments[i].young_modulus, "
+                  "instrument.magnets[i].remanence, instrument.magnets[*].remanence, contact.friction, "
+                  "instrument.damping.rayleigh_stiffness, instrument.damping.rayleigh_mass ('instrument.' optional)")
       ->required();
   cmd->add_option("--start", args->start, "Start values, one per parameter (default: the scene's)")->delimiter(',');
   cmd->add_option("--bounds", args->bounds, "LO:HI per parameter (default: the admissible range)")->delimiter(',');
@@ -168,7 +190,7 @@ Command add_identify_command(CLI::App& parent) {
       ->capture_default_str();
   cmd->add_option("--angle-weight", args->angle_weight, "weight of the squared angle error, per deg^2")
       ->capture_default_str();
-  cmd->add_option("--jobs,-j", args->jobs, "parallel simulations (0: all hardware threads)")->capture_default_str();
+  cmd->add_option("--jobs,-j", args->jobs, "parallel simulations per MPI rank (0: all hardware threads)")->capture_default_str();
   cmd->add_option("--max-iterations", args->max_iterations, "solver iterations")->capture_default_str();
   cmd->add_option("--stages", args->stages, "fit on 1..N growing windows, each from the last fit")
       ->capture_default_str();

@@ -10,11 +10,3 @@ if(TARGET mcrsim_cli)
   target_compile_definitions(test_analysis_cli PRIVATE MCRSIM_CLI="$<TARGET_FILE:mcrsim_cli>")
   add_dependencies(test_analysis_cli mcrsim_cli)
 endif()
-
-if(TARGET mcrsim_identify)
-  mcrsim_add_test(test_identify SOURCES test_identify.cpp DEPS mcrsim_identify)
-  # Instrumented code runs about ten times slower: the identification scenario is shortened there.
-  if(MCRSIM_SANITIZE)
-    target_compile_definitions(test_identify PRIVATE MCRSIM_SANITIZED=1)
-  endif()
-endif()

@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "mcrsim/core/error.hpp"
-#include "mcrsim/sim/sweep.hpp"
+#include "mcrsim/sweep/sweep.hpp"
 #include "sweep/sweep_fixtures.hpp"
 
 namespace mcrsim {
@@ -97,7 +97,7 @@ TEST(Sweep, ParallelRunsEqualSerialRunsBitForBit) {
     for (std::string c; std::getline(s, c, ',');) cells.back().push_back(c);
   }
   ASSERT_EQ(cells.size(), 4u);
-  ASSERT_GE(cells[2].size(), 16u);
+  ASSERT_GE(cells[2].size(), 20u);
   EXPECT_EQ(cells[0][0], "instrument.segments[1].length");
   EXPECT_EQ(cells[0][1], "instrument.segments[1].node_density");
   EXPECT_EQ(cells[0][3], "tip_x");
@@ -106,7 +106,7 @@ TEST(Sweep, ParallelRunsEqualSerialRunsBitForBit) {
   EXPECT_EQ(cells[2][2], "finished");
   EXPECT_NEAR(std::stod(cells[2][3]), a[1].result.tip_position.x(), 1e-12);
   EXPECT_NEAR(std::stod(cells[2][10]), a[1].result.tip_path_length, 1e-12);
-  EXPECT_EQ(cells[2][15], "segments1.length=0.034+segments1.node_density=150");
+  EXPECT_EQ(cells[2][19], "segments1.length=0.034+segments1.node_density=150");
 }
 
 // Closed form: a uniform field b (along +y) on a tip dipole m puts a pure couple M = m b cos(theta) on a

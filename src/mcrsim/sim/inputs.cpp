@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <string>
 
-#include "mcrsim/analysis/numeric_csv.hpp"
+#include "mcrsim/core/numeric_csv.hpp"
 #include "mcrsim/core/error.hpp"
 
 namespace mcrsim {
@@ -25,7 +25,7 @@ InputSchedule InputSchedule::from_fields(std::vector<double> times, std::vector<
 }
 
 InputSchedule InputSchedule::load(const std::filesystem::path& path) {
-  const analysis::NumericCsv csv = analysis::read_numeric_csv(path);
+  const NumericCsv csv = read_numeric_csv(path);
   const auto t = csv.require("t", "time in seconds");
   const auto bx = csv.require("bx", "desired field x in tesla");
   const auto by = csv.require("by", "desired field y in tesla");

@@ -56,6 +56,11 @@ RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double dura
   result.steps_per_second = result.wall_time > 0.0 ? static_cast<double>(result.steps) / result.wall_time : 0.0;
   result.tip_position = sim.state().position.back();
   result.tip_direction = sim.state().orientation.back() * Eigen::Vector3d::UnitX();
+  result.has_target = sim.has_target();
+  result.target_reached = sim.has_target() && sim.tip_in_target();
+  result.first_reached_time = sim.has_target() ? sim.first_reached() : -1.0;
+  result.max_contact_force = sim.totals().max_contact_force;
+  result.max_advancer_force = sim.totals().max_advancer_force;
   return result;
 }
 

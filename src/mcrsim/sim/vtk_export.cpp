@@ -5,7 +5,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "mcrsim/analysis/numeric_csv.hpp"
+#include "mcrsim/core/numeric_csv.hpp"
 #include "mcrsim/core/error.hpp"
 
 namespace mcrsim {
@@ -47,7 +47,7 @@ const char* kFooter = "  </PolyData>\n</VTKFile>\n";
 }  // namespace
 
 std::vector<ShapeFrame> read_shapes_csv(const std::filesystem::path& file) {
-  const analysis::NumericCsv csv = analysis::read_numeric_csv(file);
+  const NumericCsv csv = read_numeric_csv(file);
   const char* what = "shapes.csv columns step,t,node,x,y,z,qx,qy,qz,qw";
   const Eigen::Index c_step = csv.require("step", what), c_t = csv.require("t", what),
                      c_node = csv.require("node", what);

@@ -1,9 +1,10 @@
-#include "mcrsim/analysis/identify.hpp"
+#include "mcrsim/identify/identify.hpp"
 
 #include <ceres/ceres.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -12,13 +13,15 @@
 #include <mutex>
 #include <numbers>
 #include <optional>
-#include <regex>
 #include <sstream>
 #include <thread>
 #include <utility>
 
+#include "mcrsim/cluster/task_farm.hpp"
 #include "mcrsim/core/error.hpp"
+#include "mcrsim/core/parallel_for.hpp"
 #include "mcrsim/core/yaml_reader.hpp"
+#include "mcrsim/scene/scene_overrides.hpp"
 #include "mcrsim/sim/simulation.hpp"
 
 namespace mcrsim::analysis {
@@ -28,8 +31,9 @@ namespace {
 constexpr double kDegree = 180.0 / std::numbers::pi;
 
 const char* const kParameterNames =
-    "segments[i].young_modulus, magnets[i].remanence, magnets[*].remanence, contact.friction, "
-    "damping.rayleigh_stiffness, damping.rayleigh_mass";
+    "instrument.segments[i].young_modulus, instrument.magnets[i].remanence, instrument.magnets[*].remanence, "
+    "contact.friction, instrument.damping.rayleigh_stiffness, instrument.damping.rayleigh_mass (the scene's key "
+    "paths; 'instrument.' may be left out)";
 
 // Scale of a parameter optimised as it is, for its finite-difference step when its value is near zero.
 double typical_scale(ParameterKind kind) {
@@ -79,47 +83,60 @@ Scene SceneSource::make() const {
 // Parameters
 
 FitParameter parse_fit_parameter(std::string_view name, const Scene& scene, const std::string& source) {
-  static const std::regex indexed(R"(^(?:instrument\.)?(segments|magnets)\[(\d+|\*)\]\.(\w+)$)");
-  static const std::regex scalar(R"(^(?:instrument\.)?(contact\.friction|damping\.rayleigh_stiffness|damping\.rayleigh_mass)$)");
   const std::string text(name);
+  const auto unknown = [&] { return InputError(source, text, std::string("a parameter name: one of ") + kParameterNames); };
   FitParameter p;
   p.name = text;
-  std::smatch m;
-  if (std::regex_match(text, m, indexed)) {
-    const std::string list = m[1].str();
-    const std::string field = m[3].str();
-    const bool all = m[2].str() == "*";
+  // A scene key path (scene_overrides.hpp), "instrument." optional in front; [*] stands for every magnet.
+  std::string path = text;
+  const std::size_t star = path.find("[*]");
+  const bool all = star != std::string::npos;
+  if (all) path.replace(star, 3, "[0]");
+  std::vector<KeyPathStep> steps;
+  try {
+    steps = parse_key_path(path, source);
+  } catch (const InputError&) {
+    throw unknown();
+  }
+  if (steps.size() > 1 && steps[0].key == "instrument") steps.erase(steps.begin());
+  const auto key = [&](std::size_t i) { return i < steps.size() ? steps[i].key : std::string("#"); };
+  if (steps.size() == 3 && steps[1].is_index() && (key(0) == "segments" || key(0) == "magnets")) {
+    const std::string list = key(0);
+    const std::string field = key(2);
     const std::size_t count = list == "segments" ? scene.instrument.segments.size() : scene.instrument.magnets.size();
     if (list == "segments" && field == "young_modulus" && !all) {
       p.kind = ParameterKind::young_modulus;
     } else if (list == "magnets" && field == "remanence") {
       p.kind = ParameterKind::remanence;
     } else {
-      throw InputError(source, text, std::string("a parameter name: one of ") + kParameterNames);
+      throw unknown();
     }
     if (all) {
       if (count == 0) throw InputError(source, text, "a scene with magnets (this one has none)");
       p.index = -1;
+      p.path = "instrument.magnets[*].remanence";
       return p;
     }
-    // The digits matched \d+; a value past the list is caught before any conversion can overflow.
-    const std::string digits = m[2].str();
-    if (digits.size() > 6 || std::stoul(digits) >= count) {
+    if (steps[1].index >= count) {
       throw InputError(source, text,
                        "an index below " + std::to_string(count) + " (the scene has " + std::to_string(count) + " " +
                            list + ", counted from 0 at the proximal end for segments and in file order for magnets)");
     }
-    p.index = std::stoi(digits);
+    p.index = static_cast<int>(steps[1].index);
+    p.path = "instrument." + list + "[" + std::to_string(p.index) + "]." + field;
     return p;
   }
-  if (std::regex_match(text, m, scalar)) {
-    const std::string which = m[1].str();
-    p.kind = which == "contact.friction"            ? ParameterKind::friction
-             : which == "damping.rayleigh_stiffness" ? ParameterKind::rayleigh_stiffness
-                                                     : ParameterKind::rayleigh_mass;
+  if (!all && steps.size() == 2 && key(0) == "contact" && key(1) == "friction") {
+    p.kind = ParameterKind::friction;
+    p.path = "contact.friction";
     return p;
   }
-  throw InputError(source, text, std::string("a parameter name: one of ") + kParameterNames);
+  if (!all && steps.size() == 2 && key(0) == "damping" && (key(1) == "rayleigh_stiffness" || key(1) == "rayleigh_mass")) {
+    p.kind = key(1) == "rayleigh_stiffness" ? ParameterKind::rayleigh_stiffness : ParameterKind::rayleigh_mass;
+    p.path = "instrument.damping." + key(1);
+    return p;
+  }
+  throw unknown();
 }
 
 std::vector<FitParameter> parse_fit_parameters(std::string_view comma_separated, const Scene& scene,
@@ -266,6 +283,27 @@ Outcome outcome_of(ComparisonResult comparison, const IdentifyOptions& options) 
   return out;
 }
 
+// One candidate's simulation, on whichever rank and thread: the duration and the parameter values in, the
+// simulated tip series (or why the simulation stopped) out.
+cluster::Bytes simulate_task(const SceneSource& source, const InputSchedule& inputs,
+                             const std::vector<FitSetup>& parameters, const cluster::Bytes& input) {
+  cluster::Reader in(input);
+  const auto duration = in.get<double>();
+  const std::vector<double> values = in.get_doubles();
+  Scene scene = source.make();
+  for (std::size_t i = 0; i < values.size(); ++i) set_parameter_value(scene, parameters[i].parameter, values[i]);
+  try {
+    const TipSeries t = simulate_tip(scene, inputs, duration);
+    cluster::Writer out;
+    out.put(true).put(static_cast<std::int32_t>(t.format)).put_string(t.source);
+    out.put<std::int64_t>(t.samples.rows()).put<std::int64_t>(t.samples.cols());
+    out.put_doubles(t.samples.data(), static_cast<std::size_t>(t.samples.size()));
+    return out.take();
+  } catch (const SimulationError& e) {
+    return cluster::Writer().put(false).put_string(e.what()).take();
+  }
+}
+
 // Simulates candidates; shared by the cost function and the progress display.
 class CandidateEvaluator {
  public:
@@ -279,20 +317,30 @@ class CandidateEvaluator {
 
   // Parameters in SI units, in options.parameters order.
   Outcome simulate(const std::vector<double>& values) const {
-    Scene scene = scene_.make();
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      set_parameter_value(scene, options_.parameters[i].parameter, values[i]);
-    }
+    return outcome(simulate_task(scene_, inputs_, options_.parameters, task(values)));
+  }
+
+  // A candidate as a task of the farm (cluster/task_farm.hpp), and its outcome from the task's result.
+  cluster::Bytes task(const std::vector<double>& values) const {
+    return cluster::Writer().put(duration_).put_doubles(values.data(), values.size()).take();
+  }
+  Outcome outcome(const cluster::Bytes& result) const {
     ++simulations_;
-    try {
-      const TipSeries simulated = simulate_tip(scene, inputs_, duration_);
-      return outcome_of(compare_tip_series(experiment_, simulated, options_.compare), options_);
-    } catch (const SimulationError& e) {
+    cluster::Reader in(result);
+    if (!in.get<bool>()) {
       ++failures_;
       Outcome failed;
-      failed.failure = e.what();
+      failed.failure = in.get_string();
       return failed;
     }
+    TipSeries simulated;
+    simulated.format = static_cast<TipSeriesFormat>(in.get<std::int32_t>());
+    simulated.source = in.get_string();
+    const auto rows = static_cast<Eigen::Index>(in.get<std::int64_t>());
+    const auto cols = static_cast<Eigen::Index>(in.get<std::int64_t>());
+    const std::vector<double> samples = in.get_doubles();
+    simulated.samples = Eigen::Map<const Eigen::MatrixXd>(samples.data(), rows, cols);
+    return outcome_of(compare_tip_series(experiment_, simulated, options_.compare), options_);
   }
 
   long simulations() const { return simulations_.load(); }
@@ -322,36 +370,6 @@ struct Coordinates {
   }
 };
 
-// Runs `count` jobs on at most `threads` threads; job k writes only its own result, so the results do not
-// depend on the scheduling.
-template <class Job>
-void run_parallel(std::size_t count, int threads, const Job& job) {
-  const std::size_t workers = std::min<std::size_t>(count, static_cast<std::size_t>(std::max(threads, 1)));
-  if (workers <= 1) {
-    for (std::size_t k = 0; k < count; ++k) job(k);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  std::vector<std::thread> pool;
-  pool.reserve(workers);
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  for (std::size_t w = 0; w < workers; ++w) {
-    pool.emplace_back([&] {
-      for (std::size_t k = next++; k < count; k = next++) {
-        try {
-          job(k);
-        } catch (...) {
-          const std::lock_guard<std::mutex> lock(error_mutex);
-          if (!error) error = std::current_exception();
-        }
-      }
-    });
-  }
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-}
-
 // Results of every point simulated so far, by exact coordinates: the solver asks for the Jacobian at a
 // point whose residual it has just evaluated, and the progress display reads the current point's errors.
 class OutcomeCache {
@@ -374,13 +392,15 @@ class OutcomeCache {
 class SimulationCost final : public ceres::CostFunction {
  public:
   SimulationCost(const CandidateEvaluator& evaluator, const Coordinates& coordinates, OutcomeCache& cache,
-                 std::vector<double> lower_u, std::vector<double> upper_u, int residuals, int jobs)
+                 std::vector<double> lower_u, std::vector<double> upper_u, int residuals, int jobs,
+                 cluster::TaskFarm* farm)
       : evaluator_(evaluator),
         coordinates_(coordinates),
         cache_(cache),
         lower_u_(std::move(lower_u)),
         upper_u_(std::move(upper_u)),
-        jobs_(jobs) {
+        jobs_(jobs),
+        farm_(farm) {
     set_num_residuals(residuals);
     mutable_parameter_block_sizes()->push_back(static_cast<int>(lower_u_.size()));
   }
@@ -393,16 +413,26 @@ class SimulationCost final : public ceres::CostFunction {
       out[k] = cache_.find(points[k]);
       if (!out[k]) missing.push_back(k);
     }
-    run_parallel(missing.size(), jobs_, [&](std::size_t j) {
+    const auto keep = [&](std::size_t j, Outcome evaluated) {
       const std::size_t k = missing[j];
-      auto outcome = std::make_shared<Outcome>(evaluator_.simulate(coordinates_.values(points[k].data())));
+      auto outcome = std::make_shared<Outcome>(std::move(evaluated));
       if (outcome->ok && outcome->residual.size() != num_residuals()) {
         outcome->ok = false;
         outcome->failure = "the comparison paired a different number of bins";
       }
       cache_.insert(points[k], outcome);
       out[k] = std::move(outcome);
-    });
+    };
+    if (farm_ != nullptr) {
+      // Over the ranks of an MPI job: rank 0 compares what the ranks simulated.
+      std::vector<cluster::Bytes> tasks;
+      for (const std::size_t k : missing) tasks.push_back(evaluator_.task(coordinates_.values(points[k].data())));
+      farm_->run(tasks, [&](std::size_t j, cluster::Bytes result) { keep(j, evaluator_.outcome(result)); });
+    } else {
+      parallel_for(missing.size(), jobs_, [&](std::size_t j) {
+        keep(j, evaluator_.simulate(coordinates_.values(points[missing[j]].data())));
+      });
+    }
     return out;
   }
 
@@ -470,6 +500,7 @@ class SimulationCost final : public ceres::CostFunction {
   OutcomeCache& cache_;
   std::vector<double> lower_u_, upper_u_;
   int jobs_;
+  cluster::TaskFarm* farm_;  // null: this process's threads only
 };
 
 class ProgressCallback final : public ceres::IterationCallback {
@@ -513,6 +544,11 @@ class ProgressCallback final : public ceres::IterationCallback {
   int stage_;
   long simulations_before_;
 };
+
+// Threads of this process: --jobs, 0 meaning the hardware's.
+int job_count(const IdentifyOptions& options) {
+  return options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+}
 
 void check_options(const IdentifyOptions& options) {
   const std::string where = "command line";
@@ -567,9 +603,9 @@ namespace {
 // One least-squares fit on the window of `options.compare`, from the parameters' start values.
 IdentifyResult fit_window(const SceneSource& scene, const InputSchedule& inputs, const TipSeries& experiment,
                           const IdentifyOptions& options, std::chrono::steady_clock::time_point start_time,
-                          int stage, long simulations_before) {
+                          int stage, long simulations_before, cluster::TaskFarm* farm) {
   const std::size_t n = options.parameters.size();
-  const int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  const int jobs = job_count(options);
 
   // 1. Coordinates, bounds and finite-difference steps.
   Coordinates coordinates;
@@ -599,7 +635,7 @@ IdentifyResult fit_window(const SceneSource& scene, const InputSchedule& inputs,
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  SimulationCost cost(evaluator, coordinates, cache, lower_u, upper_u, residuals, jobs);
+  SimulationCost cost(evaluator, coordinates, cache, lower_u, upper_u, residuals, jobs, farm);
   problem.AddResidualBlock(&cost, nullptr, u.data());
   for (std::size_t i = 0; i < n; ++i) {
     problem.SetParameterLowerBound(u.data(), static_cast<int>(i), lower_u[i]);
@@ -657,11 +693,13 @@ IdentifyResult fit_window(const SceneSource& scene, const InputSchedule& inputs,
 
 }  // namespace
 
-IdentifyResult identify(const SceneSource& scene, const InputSchedule& inputs, const TipSeries& experiment,
-                        const IdentifyOptions& options) {
+namespace {
+
+IdentifyResult identify_with(const SceneSource& scene, const InputSchedule& inputs, const TipSeries& experiment,
+                             const IdentifyOptions& options, cluster::TaskFarm* farm) {
   const auto start_time = std::chrono::steady_clock::now();
   check_options(options);
-  if (options.stages == 1) return fit_window(scene, inputs, experiment, options, start_time, 1, 0);
+  if (options.stages == 1) return fit_window(scene, inputs, experiment, options, start_time, 1, 0, farm);
 
   // Growing windows, each fit starting where the last one ended.
   comparison_duration(experiment, options.compare);  // checks the window
@@ -674,7 +712,7 @@ IdentifyResult identify(const SceneSource& scene, const InputSchedule& inputs, c
     stage_options.compare.window =
         Eigen::Vector2d(window.x(), window.x() + (window.y() - window.x()) * stage / options.stages);
     const IdentifyResult r =
-        fit_window(scene, inputs, experiment, stage_options, start_time, stage, total.simulations);
+        fit_window(scene, inputs, experiment, stage_options, start_time, stage, total.simulations, farm);
     for (std::size_t i = 0; i < r.parameters.size(); ++i) stage_options.parameters[i].start = r.parameters[i].value;
     total.iterations += r.iterations;
     total.simulations += r.simulations;
@@ -697,6 +735,31 @@ IdentifyResult identify(const SceneSource& scene, const InputSchedule& inputs, c
   ++total.simulations;
   total.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   return total;
+}
+
+}  // namespace
+
+IdentifyResult identify(const SceneSource& scene, const InputSchedule& inputs, const TipSeries& experiment,
+                        const IdentifyOptions& options) {
+  return identify_with(scene, inputs, experiment, options, nullptr);
+}
+
+IdentifyResult identify(const cluster::Session& session, const SceneSource& scene, const InputSchedule& inputs,
+                        const TipSeries& experiment, const IdentifyOptions& options) {
+  if (!session.distributed()) return identify(scene, inputs, experiment, options);
+  cluster::check_on_all_ranks(session, [&] {
+    check_options(options);
+    comparison_duration(experiment, options.compare);
+  });
+  const cluster::Work work = [&](const cluster::Bytes& input) {
+    return simulate_task(scene, inputs, options.parameters, input);
+  };
+  if (session.rank() != 0) {
+    cluster::serve(session, work, job_count(options));
+    return {};
+  }
+  cluster::TaskFarm farm(session, work, job_count(options));
+  return identify_with(scene, inputs, experiment, options, &farm);
 }
 
 namespace {

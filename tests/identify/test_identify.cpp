@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "../temp_folder.hpp"
-#include "mcrsim/analysis/identify.hpp"
 #include "mcrsim/core/error.hpp"
+#include "mcrsim/identify/identify.hpp"
 
 namespace mcrsim::analysis {
 namespace {

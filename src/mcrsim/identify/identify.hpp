@@ -11,8 +11,8 @@
 // scaled so that its squared norm is the objective.
 //
 // The Jacobian is taken by finite differences of whole simulations; the perturbed candidates of one
-// Jacobian are simulated in parallel, each with its own copy of the scene (and of its eMNS, which the
-// simulation loop commands). Every candidate depends on its parameters only, and the solver itself runs on
+// Jacobian are simulated in parallel (over threads, and over the ranks of an MPI job), each with its own
+// copy of the scene (and of its eMNS, which the simulation loop commands). Every candidate depends on its parameters only, and the solver itself runs on
 // one thread, so the fit is the same for any number of jobs.
 //
 // Positive parameters (Young's moduli, remanence) are optimised as their logarithm, so that they stay
@@ -30,6 +30,10 @@
 #include "mcrsim/analysis/tip_series.hpp"
 #include "mcrsim/scene/scene.hpp"
 #include "mcrsim/sim/inputs.hpp"
+
+namespace mcrsim::cluster {
+class Session;
+}  // namespace mcrsim::cluster
 
 namespace mcrsim::analysis {
 
@@ -65,6 +69,7 @@ enum class ParameterKind {
 
 struct FitParameter {
   std::string name;  // as the user wrote it, e.g. "segments[1].young_modulus"
+  std::string path;  // the scene key path (as `sweep --set` names it), e.g. "instrument.segments[1].young_modulus"
   ParameterKind kind = ParameterKind::young_modulus;
   int index = -1;    // segment or magnet index; -1 for scalars and for magnets[*]
 
@@ -72,8 +77,10 @@ struct FitParameter {
   bool logarithmic() const { return kind == ParameterKind::young_modulus || kind == ParameterKind::remanence; }
 };
 
-// Names: segments[i].young_modulus, magnets[i].remanence, magnets[*].remanence, contact.friction,
-// damping.rayleigh_stiffness, damping.rayleigh_mass ("instrument." in front is accepted too). An unknown
+// Names are the scene's key paths, as scene_overrides.hpp (and `sweep --set`) spell them:
+// instrument.segments[i].young_modulus, instrument.magnets[i].remanence, instrument.magnets[*].remanence
+// (every magnet together), contact.friction, instrument.damping.rayleigh_stiffness,
+// instrument.damping.rayleigh_mass; "instrument." may be left out. An unknown
 // name or an index the scene does not have is an InputError naming `source` (e.g. "--fit") and listing the
 // accepted names.
 FitParameter parse_fit_parameter(std::string_view name, const Scene& scene, const std::string& source);
@@ -180,6 +187,13 @@ CandidateErrors evaluate_candidate(const SceneSource& scene, const InputSchedule
 // rejected steps.
 IdentifyResult identify(const SceneSource& scene, const InputSchedule& inputs, const TipSeries& experiment,
                         const IdentifyOptions& options);
+
+// The same over the ranks of an MPI job (cluster/task_farm.hpp): every rank calls it with the same
+// arguments; the candidates of each Jacobian (and the line-search trials) are simulated over all ranks and
+// their threads, rank 0 runs the solver and returns the result, the other ranks return an empty result.
+// The fit is the same as identify()'s for any number of ranks.
+IdentifyResult identify(const cluster::Session& session, const SceneSource& scene, const InputSchedule& inputs,
+                        const TipSeries& experiment, const IdentifyOptions& options);
 
 // {"parameters": [{"name", "start", "value", "lower", "upper", "at_bound", "change_percent"}],
 //  "start": {errors}, "fit": {errors}, "iterations", "simulations", "failed_simulations", "wall_time_s",
