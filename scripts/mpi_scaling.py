@@ -6,8 +6,10 @@ Usage: scripts/mpi_scaling.py [--mcrsim build/apps/mcrsim/mcrsim] [--steps 500] 
 The designs are the sweep test's cantilever (a stiff and a soft tube, a tip magnet, a turning uniform field)
 with 12 distal lengths, `--jobs 1` per rank. Prints one line per configuration: wall time, speed-up and
 efficiency against the one-process run (efficiency = speed-up / min(ranks, cores)), and the CPU seconds of
-all processes. The overhead per design of the MPI path is (CPU of the MPI run - CPU of one process) /
-designs, from tiny designs (one step each) where the simulation costs next to nothing.
+all processes. The overhead per design of the MPI path is the CPU time per added design under mpirun -n 2
+less that of one process, from one-step designs (100 and 300 of them), whose simulation costs next to
+nothing: the message round trip, and the design's files written to a temporary folder, read, sent and
+written again by rank 0.
 """
 import argparse
 import os
@@ -76,14 +78,22 @@ def main():
             speedup = base / wall
             print(f"{name:14s} wall {wall:7.2f} s  speed-up {speedup:4.2f}  efficiency {speedup / min(ranks, cores):4.2f}"
                   f"  cpu {cpu:7.2f} s")
-        # Overhead per design: tiny designs, so that what is measured is the distribution itself.
-        tiny = 200
-        lengths = ",".join(f"{0.014 + 0.0001 * k:.4f}" for k in range(tiny))
-        serial = timed(sweep("tiny-serial", 1), env)
-        distributed = timed(mpirun + ["-n", "2"] + sweep("tiny-mpi", 1), env)
-        print(f"{tiny} one-step designs: one process {serial[0]:.2f} s wall, {serial[1]:.2f} s cpu; "
-              f"mpirun -n 2 {distributed[0]:.2f} s wall, {distributed[1]:.2f} s cpu; "
-              f"overhead {1e3 * (distributed[1] - serial[1]) / tiny:.2f} ms cpu per design")
+        # Overhead per design: one-step designs, so that what is measured is the distribution itself; the
+        # difference between 100 and 300 designs removes the fixed cost of starting (MPI's start-up included).
+        def tiny(count, launcher, out):
+            nonlocal lengths
+            lengths = ",".join(f"{0.014 + 0.0001 * k:.4f}" for k in range(count))
+            return timed(launcher + sweep(out, 1), env)
+
+        slopes = {}
+        for name, launcher in (("one process", []), ("mpirun -n 2", mpirun + ["-n", "2"])):
+            small = tiny(100, launcher, f"tiny-{len(launcher)}-100")
+            large = tiny(300, launcher, f"tiny-{len(launcher)}-300")
+            slopes[name] = ((large[0] - small[0]) / 200, (large[1] - small[1]) / 200)
+            print(f"one-step designs, {name:12s}: 100 in {small[0]:.2f} s ({small[1]:.2f} s cpu), 300 in {large[0]:.2f} s "
+                  f"({large[1]:.2f} s cpu): {1e3 * slopes[name][0]:.2f} ms wall, {1e3 * slopes[name][1]:.2f} ms cpu per design")
+        print(f"overhead of the MPI path per design: "
+              f"{1e3 * (slopes['mpirun -n 2'][1] - slopes['one process'][1]):.2f} ms cpu")
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

@@ -255,6 +255,14 @@ TEST(Identify, ParameterNamesMapOntoTheScene) {
   const FitParameter damping = parse_fit_parameter("damping.rayleigh_stiffness", scene, "--fit");
   EXPECT_FALSE(damping.logarithmic());
   EXPECT_EQ(parameter_value(scene, damping), 0.01);
+  // Every parameter is named by the scene key path that `sweep --set` uses; the short forms mean the same.
+  EXPECT_EQ(all.path, "instrument.magnets[*].remanence");
+  EXPECT_EQ(distal.path, "instrument.segments[1].young_modulus");
+  EXPECT_EQ(parse_fit_parameter("segments[1].young_modulus", scene, "--fit").path, distal.path);
+  EXPECT_EQ(damping.path, "instrument.damping.rayleigh_stiffness");
+  EXPECT_EQ(parse_fit_parameter("instrument.damping.rayleigh_stiffness", scene, "--fit").kind, damping.kind);
+  EXPECT_EQ(parse_fit_parameter("contact.friction", scene, "--fit").path, "contact.friction");
+  EXPECT_EQ(parse_fit_parameter("instrument.magnets[2].remanence", scene, "--fit").index, 2);
 }
 
 void expect_input_error(const std::function<void()>& body, const std::string& key, const std::string& expected) {

@@ -279,7 +279,7 @@ def case_dead_rank_fails_the_job(args, work):
     check("rank 1" in output and ("signal 9" in output or "Killed" in output),
           f"mpirun names the dead rank and its signal:\n{output}")
     check(not (work / "out" / "sweep.csv").exists(), "no sweep.csv from a job that lost a rank")
-    print(output.strip().splitlines()[-1] if output.strip() else "")
+    print(output.strip())
 
 
 CASES = {
