@@ -88,6 +88,9 @@ def mpi_environment():
     env = dict(os.environ)
     # Containers often forbid the cross-memory attach that the shared-memory transport tries first.
     env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
+    # In a sanitized build, leave Open MPI's own start-up allocations out of the leak report.
+    suppressions = f"suppressions={Path(__file__).with_name('lsan.supp')}"
+    env["LSAN_OPTIONS"] = f"{env['LSAN_OPTIONS']}:{suppressions}" if env.get("LSAN_OPTIONS") else suppressions
     return env
 
 
