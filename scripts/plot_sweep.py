@@ -76,12 +76,16 @@ def main(sweep_dir):
     extent = {k: np.ptp(np.concatenate([np.atleast_1d(s[k]) for s, _ in drawn])) for k in ("x", "y", "z")}
     a, b = sorted(sorted(extent, key=extent.get, reverse=True)[:2])
     # One square window for every panel, so that shapes compare at the same scale; with the anatomy, the
-    # window holds the lumen the designs went through.
-    xs = [np.atleast_1d(s[a]) for s, _ in drawn] + [np.atleast_1d(t[a]) for _, t in drawn]
-    ys = [np.atleast_1d(s[b]) for s, _ in drawn] + [np.atleast_1d(t[b]) for _, t in drawn]
+    # window holds the lumen and the tip paths (the part of the instrument still outside the body, on the
+    # insertion line, is left to run out of the picture).
+    xs = [np.atleast_1d(t[a]) for _, t in drawn]
+    ys = [np.atleast_1d(t[b]) for _, t in drawn]
     if centerline is not None:
         xs.append(np.atleast_1d(centerline[a]))
         ys.append(np.atleast_1d(centerline[b]))
+    else:
+        xs += [np.atleast_1d(s[a]) for s, _ in drawn]
+        ys += [np.atleast_1d(s[b]) for s, _ in drawn]
     xs, ys = np.concatenate(xs), np.concatenate(ys)
     half = 0.55 * max(xs.max() - xs.min(), ys.max() - ys.min(), 1e-3) * 1e3
     centre = (0.5 * (xs.max() + xs.min()) * 1e3, 0.5 * (ys.max() + ys.min()) * 1e3)
