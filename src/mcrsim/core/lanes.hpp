@@ -9,15 +9,21 @@
 // Every function that takes or returns these vectors by value must be inlined into its kernel
 // (MCRSIM_ALWAYS_INLINE, which the compiler enforces), lambdas included: the baseline and the AVX2 clone pass
 // them differently, and a call between the two would read the wrong registers and memory. GCC's -Wpsabi note
-// about them is off from here to the end of the including file (it is reported where the vectors are used).
+// about that ABI difference is off inside this header only; a source file that passes these vectors by value
+// turns it off around its own kernels with MCRSIM_LANES_BEGIN / MCRSIM_LANES_END.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cstring>
 
 #if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wpsabi"
+#define MCRSIM_LANES_BEGIN _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wpsabi\"")
+#define MCRSIM_LANES_END _Pragma("GCC diagnostic pop")
+#else
+#define MCRSIM_LANES_BEGIN
+#define MCRSIM_LANES_END
 #endif
+MCRSIM_LANES_BEGIN
 
 #define MCRSIM_ALWAYS_INLINE [[gnu::always_inline]] inline
 
@@ -161,4 +167,4 @@ MCRSIM_ALWAYS_INLINE void add_blocks(Eigen::Matrix<double, 6, 6>& m, const M3& b
 }
 
 }  // namespace mcrsim::lanes
-
+MCRSIM_LANES_END

@@ -12,6 +12,7 @@
 #include "mcrsim/rod/forces/cosserat_element.hpp"
 #include "mcrsim/rod/forces/magnetic_dipole.hpp"
 
+MCRSIM_LANES_BEGIN
 namespace mcrsim {
 
 using Eigen::Quaterniond;
@@ -512,3 +513,4 @@ RodEnergy BackwardEulerStepper::energy(const RodState& state, const MagneticFiel
 }
 
 }  // namespace mcrsim
+MCRSIM_LANES_END
