@@ -13,6 +13,7 @@ option(MCRSIM_WERROR "Treat compiler warnings as errors" OFF)
 option(MCRSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MCRSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MCRSIM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(MCRSIM_WITH_ROS "Build the ROS 1 bridge (mcrsim ros) when Debian's ROS packages are found" ON)
 
 include(cmake/warnings.cmake)
 
@@ -24,6 +25,10 @@ find_package(CLI11 REQUIRED)
 
 # One static library per subsystem; `mcrsim::mcrsim` links them all.
 add_subdirectory(src/mcrsim)
+set(MCRSIM_ROS_FOUND FALSE)
+if(MCRSIM_WITH_ROS)
+  add_subdirectory(ros)
+endif()
 add_subdirectory(apps/mcrsim)
 
 if(MCRSIM_BUILD_TESTS)
@@ -31,6 +36,7 @@ if(MCRSIM_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+  add_subdirectory(ros/tests)
 endif()
 
 if(MCRSIM_BUILD_BENCHMARKS)

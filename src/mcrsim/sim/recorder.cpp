@@ -51,8 +51,9 @@ void RunRecorder::record(const Simulation& sim) {
   tip_ << fmt::format("{:.6f},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}\n", sim.time(), p.x(), p.y(),
                       p.z(), q.x(), q.y(), q.z(), q.w());
   const InputSample& c = sim.command();
-  field_ << fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g}\n", sim.time(), c.field.x(), c.field.y(), c.field.z(),
-                        c.insertion_speed);
+  // Shortest round-trip numbers: read back as an inputs file, every row time is the step's own time and every
+  // value the command it applied, so the interpolation reproduces each command exactly (a bit-identical replay).
+  field_ << fmt::format("{},{},{},{},{}\n", sim.time(), c.field.x(), c.field.y(), c.field.z(), c.insertion_speed);
   advancer_ << fmt::format("{:.6f},{:.9g},{:.9g},{:.9g}\n", sim.time(), sim.inserted_length(), c.insertion_speed,
                            sim.advancer_force());
   for (const RodContact& k : sim.contacts()) {
