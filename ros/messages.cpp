@@ -126,7 +126,7 @@ visualization_msgs::MarkerArray static_markers(const SceneView& view, const ros:
   visualization_msgs::MarkerArray out;
   if (!view.triangles.empty()) {
     visualization_msgs::Marker m = marker("anatomy", 0, visualization_msgs::Marker::TRIANGLE_LIST, stamp);
-    m.color = color(0.85f, 0.45f, 0.45f, 0.35f);
+    m.color = color(0.85f, 0.5f, 0.5f, 0.25f);
     m.points.reserve(3 * view.triangles.size());
     for (const Eigen::Vector3i& t : view.triangles) {
       for (int k = 0; k < 3; ++k) m.points.push_back(point(view.vertices[static_cast<std::size_t>(t[k])]));
@@ -162,7 +162,7 @@ visualization_msgs::MarkerArray state_markers(const Snapshot& s, const FieldGrid
     m.pose = pose_message(magnet.pose.position, magnet.pose.orientation * z_to_x());
     m.scale.x = m.scale.y = magnet.diameter;
     m.scale.z = magnet.length;
-    m.color = color(0.75f, 0.75f, 0.8f);
+    m.color = color(0.9f, 0.25f, 0.2f);
     out.markers.push_back(std::move(m));
   }
 

@@ -140,9 +140,12 @@ class BridgeNode {
       const Clock::time_point limit = Clock::now() + std::chrono::milliseconds(5);  // callbacks stay responsive
       std::this_thread::sleep_until(std::min(wake, limit));
     }
-    const double wall = seconds(Clock::now() - start);
+    // Wall time while running (pauses left out), for the real-time factor.
+    if (paused_) paused_for_ += seconds(Clock::now() - paused_since_);
+    const double total = seconds(Clock::now() - start);
+    const double wall = total - paused_for_;
     session_->finish(wall, error);
-    report(wall);
+    report(wall, total);
     return error.empty() ? 0 : 3;
   }
 
@@ -234,20 +237,25 @@ class BridgeNode {
 
   bool on_pause(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     paused_ = !paused_;
-    if (!paused_) re_anchor();
+    if (paused_) {
+      paused_since_ = Clock::now();
+    } else {
+      paused_for_ += seconds(Clock::now() - paused_since_);
+      re_anchor();
+    }
     res.success = true;
     res.message = paused_ ? "paused" : "running";
     return true;
   }
 
-  void report(double wall) {
+  void report(double wall, double total) {
     const double rtf_paced = wall > 0 ? simulated_ / wall : 0.0;
     const double rtf_compute = compute_ > 0 ? simulated_ / compute_ : 0.0;
     std::printf(
-        "mcrsim ros: %ld steps, %.2f s simulated in %.2f s wall (real-time factor %.3f); stepping took %.3f s "
+        "mcrsim ros: %ld steps, %.2f s simulated in %.2f s wall, pauses left out (real-time factor %.3f); stepping took %.3f s "
         "(%.1f times real time, %.0f steps/s); %ld publications (%.1f Hz)\n",
         steps_, simulated_, wall, rtf_paced, compute_, rtf_compute, compute_ > 0 ? static_cast<double>(steps_) / compute_ : 0.0,
-        publications_, wall > 0 ? static_cast<double>(publications_) / wall : 0.0);
+        publications_, total > 0 ? static_cast<double>(publications_) / total : 0.0);
     std::printf("replay: mcrsim run %s --inputs %s --duration %s --out DIR\n", options_.scene.c_str(),
                 (options_.out / "inputs_applied.csv").c_str(), fmt::format("{}", session_->time()).c_str());
     std::fflush(stdout);
@@ -263,7 +271,8 @@ class BridgeNode {
   double speed_ = 0.0;
   std::unique_ptr<JoyTeleop> joy_;
   bool paused_ = false;
-  Clock::time_point wall_anchor_;
+  Clock::time_point wall_anchor_, paused_since_;
+  double paused_for_ = 0.0;  // s of wall time spent paused
   double sim_anchor_ = 0.0;
   double compute_ = 0.0, simulated_ = 0.0;
   long steps_ = 0, publications_ = 0;

@@ -37,7 +37,7 @@ Session::Session(const std::filesystem::path& scene, const std::filesystem::path
   if (!s.scene.anatomy.empty()) s.generated = anatomy::generate(s.scene.anatomy);
   s.sim = std::make_unique<Simulation>(s.scene, InputSchedule::constant(s.scene.initial_field), s.generated ? &*s.generated : nullptr);
   const CurrentDrivenEmns* e = current_driven(*s.sim);
-  s.p0 = e ? e->settings().center : s.sim->state().position.back();
+  s.p0 = e ? e->settings().center : Eigen::Vector3d::Zero();
   s.recorder = std::make_unique<RunRecorder>(out, s.scene.shape_every);
   s.recorder->record(*s.sim);
 }

@@ -58,7 +58,7 @@ struct SceneView {
   std::vector<Coil> coils;
   Placement emns;             // the eMNS frame (identity for an ideal field)
   Placement instrument_base;  // the entry point, local +x = insertion direction
-  Eigen::Vector3d p0 = Eigen::Vector3d::Zero();  // the eMNS's control point, else the tip at the start
+  Eigen::Vector3d p0 = Eigen::Vector3d::Zero();  // the eMNS's control point (the world origin for an ideal field)
 };
 
 class Session {

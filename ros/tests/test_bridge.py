@@ -207,7 +207,8 @@ def test_the_tip_turns_towards_a_commanded_field(bridge):
     print(f"tip turned by {turned:.1f} deg; now {angle_deg(after, (0, 1, 0)):.1f} deg from the field")
     assert after[1] > 0.0  # towards +y, where the field points
     assert abs(after[2]) < 0.05  # stays in the phantom's plane
-    assert 30.0 < turned < 90.0
+    assert 45.0 < turned < 75.0  # 59 deg measured
+    assert angle_deg(after, (0, 1, 0)) < 45.0  # from 90 deg; 31 deg measured
     assert listener.get("tip_pose").pose.position.y > 0.0
     bridge["turned"] = turned
 
