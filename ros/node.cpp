@@ -101,15 +101,17 @@ class BridgeNode {
     const double period = 1.0 / options_.rate;
     const long max_steps = options_.duration > 0.0 ? std::lround(options_.duration / dt) : -1;
     const Clock::time_point start = Clock::now();
+    session_start_ = start;
     Clock::time_point next_publish = start;
     std::string error;
     re_anchor();
     while (ros::ok()) {
       ros::spinOnce();
+      if (!session_) break;  // a reset failed (failed_ says why)
       Clock::time_point now = Clock::now();
       // 1. The steps that are due: simulated time since the anchor catches up with wall time since the anchor.
       try {
-        while (!paused_ && ros::ok() && session_->time() - sim_anchor_ + dt <= seconds(now - wall_anchor_) + 1e-9) {
+        while (!paused_ && ros::ok() && session_ && session_->time() - sim_anchor_ + dt <= seconds(now - wall_anchor_) + 1e-9) {
           if (max_steps >= 0 && session_->steps() >= max_steps) break;
           step();
           ros::spinOnce();  // commands that arrived during the step apply at the next boundary
@@ -120,6 +122,7 @@ class BridgeNode {
         ROS_ERROR("mcrsim: the simulation stopped: %s", e.what());
         break;
       }
+      if (!session_) break;
       if (max_steps >= 0 && session_->steps() >= max_steps) break;
       // Behind by more than a quarter second: the machine cannot keep real time; go on from here.
       const double lag = seconds(now - wall_anchor_) - (session_->time() - sim_anchor_);
@@ -141,10 +144,14 @@ class BridgeNode {
       std::this_thread::sleep_until(std::min(wake, limit));
     }
     // Wall time while running (pauses left out), for the real-time factor.
-    if (paused_) paused_for_ += seconds(Clock::now() - paused_since_);
+    if (paused_) {
+      paused_for_ += seconds(Clock::now() - paused_since_);
+      paused_ = false;
+    }
     const double total = seconds(Clock::now() - start);
     const double wall = total - paused_for_;
-    session_->finish(wall, error);
+    if (!failed_.empty()) return 2;  // a reset could not start a session: nothing left to finish
+    session_->finish(session_wall(), error);
     report(wall, total);
     return error.empty() ? 0 : 3;
   }
@@ -163,6 +170,12 @@ class BridgeNode {
     marker_pub_.publish(static_markers_);
     statics_.sendTransform(std::vector<geometry_msgs::TransformStamped>{
         transform_message(view.emns, "emns", now), transform_message(view.instrument_base, "instrument_base", now)});
+  }
+
+  // Wall time of the current session while running (pauses left out), s.
+  double session_wall() const {
+    const double paused_now = paused_ ? seconds(Clock::now() - paused_since_) : 0.0;
+    return seconds(Clock::now() - session_start_) - (paused_for_ - session_paused_from_) - paused_now;
   }
 
   void re_anchor() {
@@ -219,14 +232,29 @@ class BridgeNode {
   }
 
   bool on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    // The scene is checked first, so that a file broken since the start leaves the running session alone; the
+    // old session then writes its summary and closes its files before the new one opens them again.
     try {
-      auto next = std::make_unique<Session>(options_.scene, options_.out);
-      session_ = std::move(next);
+      check_scene(options_.scene);
     } catch (const InputError& e) {
       res.success = false;
       res.message = e.what();
       return true;
     }
+    session_->finish(session_wall(), "");
+    session_.reset();
+    try {
+      session_ = std::make_unique<Session>(options_.scene, options_.out);
+    } catch (const InputError& e) {
+      ROS_ERROR("mcrsim: cannot start again: %s", e.what());
+      failed_ = e.what();
+      ros::shutdown();
+      res.success = false;
+      res.message = e.what();
+      return true;
+    }
+    session_start_ = Clock::now();
+    session_paused_from_ = paused_for_;
     reset_commands();
     session_changed();
     re_anchor();
@@ -273,6 +301,9 @@ class BridgeNode {
   bool paused_ = false;
   Clock::time_point wall_anchor_, paused_since_;
   double paused_for_ = 0.0;  // s of wall time spent paused
+  Clock::time_point session_start_;
+  double session_paused_from_ = 0.0;  // paused_for_ when the session started
+  std::string failed_;  // why a reset could not start a new session
   double sim_anchor_ = 0.0;
   double compute_ = 0.0, simulated_ = 0.0;
   long steps_ = 0, publications_ = 0;

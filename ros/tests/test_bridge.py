@@ -74,7 +74,7 @@ class Listener:
 
     def __init__(self):
         self.lock = threading.Lock()
-        self.latest, self.count, self.first, self.logs = {}, {}, {}, []
+        self.latest, self.count, self.first, self.keys, self.logs = {}, {}, {}, {}, []
         self.advancer = []  # (simulated t, inserted length, force, speed)
         self.anatomy_points = 0
         self.field_arrows = 0
@@ -84,7 +84,20 @@ class Listener:
         rospy.Subscriber("/rosout", Log, self.on_log, queue_size=100)
 
     def on_message(self, msg, topic):
+        # A publication's identity: its stamp (its simulated time for the advancer), so that a message that
+        # reaches this client twice (rospy can hold two connections to one publisher) counts once.
+        if hasattr(msg, "header"):
+            key = msg.header.stamp
+        elif topic == "markers":
+            key = msg.markers[0].header.stamp if msg.markers else None
+        elif topic == "advancer":
+            key = tuple(msg.data)
+        else:
+            key = None
         with self.lock:
+            if key is not None and self.keys.get(topic) == key:
+                return
+            self.keys[topic] = key
             self.latest[topic] = msg
             self.count[topic] = self.count.get(topic, 0) + 1
             self.first.setdefault(topic, time.monotonic())
@@ -190,7 +203,7 @@ def test_state_topics_and_markers_arrive(bridge):
     assert (f.x, f.y, f.z) == (FIELD, 0.0, 0.0)  # the scene's initial field
     # Rates, for the record (timing is not asserted).
     elapsed = time.monotonic() - listener.first["tip_pose"]
-    print("rates (Hz):", {t: round(n / elapsed, 1) for t, n in listener.count.items()})
+    print("rates (Hz):", {t: round(n / elapsed, 1) for t, n in listener.count.items() if t != "contact_force"})
 
 
 def test_the_tip_turns_towards_a_commanded_field(bridge):
@@ -289,6 +302,23 @@ def test_pause_stops_the_clock(bridge):
     assert listener.sim_time() == t_paused
     assert pause().message == "running"
     listener.wait_sim(0.5)
+
+
+def test_reset_starts_again_from_the_scene(bridge):
+    listener = bridge["listener"]
+    rospy.wait_for_service("/mcrsim/reset", timeout=10)
+    assert listener.sim_time() > 5.0
+    assert rospy.ServiceProxy("/mcrsim/reset", Trigger)().success
+    wait_for(lambda: 0.0 < listener.sim_time() < 1.0, 10, "the clock to start again")
+    f = listener.get("field").vector
+    assert (f.x, f.y, f.z) == (FIELD, 0.0, 0.0)  # the scene's initial field again
+    assert listener.get("advancer").data[1] == pytest.approx(0.02, abs=1e-12)  # 2 cm inserted, no speed
+    assert angle_deg(tip_direction(listener.get("tip_pose").pose), (1, 0, 0)) < 1e-6  # straight again
+    # The session that the replay below checks: a field across the other way, and some insertion.
+    publisher("/mcrsim/field_command", Vector3).publish(Vector3(0.0, -FIELD, 0.0))
+    publisher("/mcrsim/insertion_speed", Float64).publish(Float64(0.004))
+    listener.wait_sim(2.5)
+    assert tip_direction(listener.get("tip_pose").pose)[1] < -0.3  # turning towards -y
 
 
 def test_the_recorded_session_replays_bit_identically(bridge):

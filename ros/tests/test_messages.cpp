@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "temp_folder.hpp"
 #include "messages.hpp"
@@ -89,6 +90,35 @@ TEST_F(Messages, TheGridIsCentredOnP0InTheChosenPlane) {
   }
   EXPECT_NEAR((mean - snapshot.p0).norm(), 0.0, 1e-15);
   EXPECT_NEAR((snapshot.field_grid.front().first - snapshot.field_grid.back().first).norm(), grid.size * std::sqrt(2.0), 1e-15);
+}
+
+// A coil system: the currents are published, the coils drawn, and the arrows show the field of those currents,
+// which at p0 is the commanded field (the currents are solved there) and elsewhere is not uniform.
+TEST(CoilMessages, CurrentsCoilsAndTheNonUniformField) {
+  const std::filesystem::path scene = test::temp_file("ros_coils.yaml");
+  std::ofstream(scene) << "name: coils\n"
+                          "emns: {type: coils, system: default, field: [0.0, 0.01, 0.0]}\n"
+                          "instrument:\n"
+                          "  base: {position: [-0.03, 0, 0], orientation: [0, 0, 0, 1]}\n"
+                          "  segments: [{length: 0.03, outer_diameter: 1.0e-3, inner_diameter: 0.8e-3, young_modulus: 40e6, "
+                          "poisson_ratio: 0.45, density: 1100, elements: 6}]\n"
+                          "  magnets: [{at: 0.0, length: 4e-3, outer_diameter: 1.33e-3, inner_diameter: 0.86e-3, remanence: 1.45}]\n";
+  Session session(scene, test::fresh_folder("ros_coils_out"));
+  session.step({0.0, 0.01, 0.0}, 0.0);
+  FieldGrid grid;
+  grid.size = 0.08;
+  const Snapshot snapshot = session.snapshot(grid);
+  const std_msgs::Float64MultiArray currents = currents_message(snapshot);
+  ASSERT_EQ(currents.data.size(), 3u);  // the default system's three coils
+  EXPECT_GT(Eigen::Map<const Eigen::Vector3d>(currents.data.data()).norm(), 0.0);
+  EXPECT_NEAR((snapshot.field_at_p0 - Eigen::Vector3d(0.0, 0.01, 0.0)).norm(), 0.0, 1e-9);
+  const SceneView view = session.scene_view();
+  const visualization_msgs::MarkerArray fixed = static_markers(view, ros::Time(1, 0));
+  ASSERT_EQ(fixed.markers.size(), 3u);  // no environment; three coils
+  for (const visualization_msgs::Marker& m : fixed.markers) EXPECT_EQ(m.ns, "coils");
+  // The corner arrows differ from the centre's: the field of real coils varies over 8 cm.
+  const Eigen::Vector3d corner = snapshot.field_grid.front().second;
+  EXPECT_GT((corner - snapshot.field_at_p0).norm(), 1e-4);
 }
 
 }  // namespace
