@@ -16,4 +16,4 @@ add_test(NAME ros_bridge_integration
          COMMAND ${MCRSIM_ROS_PYTHON} -m pytest -q -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_bridge.py)
 set_tests_properties(ros_bridge_integration PROPERTIES
   TIMEOUT 180 SKIP_RETURN_CODE 77
-  ENVIRONMENT "MCRSIM=$<TARGET_FILE:mcrsim_cli>;MCRSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  ENVIRONMENT "MCRSIM=$<TARGET_FILE:mcrsim_cli>;MCRSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR};LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")

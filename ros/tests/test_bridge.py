@@ -304,6 +304,28 @@ def test_pause_stops_the_clock(bridge):
     listener.wait_sim(0.5)
 
 
+def test_rosbag_records_the_bridge_topics(bridge):
+    if subprocess.run(["sh", "-c", "command -v rosbag"], capture_output=True).returncode != 0:
+        pytest.skip("rosbag is not installed")
+    import rosbag
+
+    bag = bridge["tmp"] / "session.bag"
+    topics = ["/mcrsim/tip_pose", "/mcrsim/shape", "/mcrsim/markers", "/mcrsim/field", "/mcrsim/advancer",
+              "/mcrsim/contact_force", "/tf", "/tf_static"]
+    subprocess.run(["rosbag", "record", "--duration=3", "-O", str(bag)] + topics, check=True, timeout=60,
+                   capture_output=True, cwd=bridge["tmp"])
+    with rosbag.Bag(str(bag)) as b:
+        info = b.get_type_and_topic_info().topics
+        counts = {t: info[t].message_count for t in info}
+        tips = [m for _, m, _ in b.read_messages(topics=["/mcrsim/tip_pose"])]
+        frames = {tr.child_frame_id for _, m, _ in b.read_messages(topics=["/tf", "/tf_static"]) for tr in m.transforms}
+    print("recorded:", counts)
+    assert set(topics) <= set(counts)
+    assert counts["/mcrsim/tip_pose"] >= 20  # about 30 Hz for up to 3 s, after the subscriptions are made
+    assert tips[0].header.frame_id == "world"
+    assert {"emns", "instrument_base", "tip"} <= frames
+
+
 def test_reset_starts_again_from_the_scene(bridge):
     listener = bridge["listener"]
     rospy.wait_for_service("/mcrsim/reset", timeout=10)
