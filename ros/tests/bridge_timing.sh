@@ -30,7 +30,7 @@ for _ in $(seq 120); do rostopic list 2>/dev/null | grep -q /mcrsim/tip_pose && 
 rostopic pub -1 /mcrsim/insertion_speed std_msgs/Float64 "data: 0.01" >/dev/null
 measure=$((seconds / 2))
 for topic in /mcrsim/tip_pose /mcrsim/markers; do
-  echo "$topic: $(timeout "$measure" rostopic hz "$topic" 2>/dev/null | grep 'average rate' | tail -1)"
+  echo "$topic: $(timeout "$measure" rostopic hz "$topic" 2>&1 | grep "average rate" | tail -1)"
 done
 wait "$bridge" || true
 grep -E "^mcrsim ros:" "$work/bridge.log"
