@@ -2,7 +2,7 @@
 # against a real roscore on loopback. Without the ROS packages the integration test reports itself skipped.
 if(NOT MCRSIM_ROS_FOUND)
   add_test(NAME ros_bridge_integration
-           COMMAND sh -c "echo 'skipped: the ROS 1 packages were not found, so mcrsim ros is not built (scripts/install-deps.sh installs them)'; exit 77")
+           COMMAND sh -c "echo 'skipped: mcrsim ros is not built (the ROS 1 packages were not found, or MCRSIM_WITH_ROS is off; scripts/install-deps.sh installs them)'; exit 77")
   set_tests_properties(ros_bridge_integration PROPERTIES SKIP_RETURN_CODE 77)
   return()
 endif()
