@@ -12,11 +12,11 @@ packages=(
 )
 # The ROS 1 bridge (`mcrsim ros`, built when these are found) and its test against a real roscore: roscpp and
 # the message packages to build; roscore (python3-roslaunch), rosout, rospy and the Python messages for the test
-# client; rosbag to record the topics, rostopic to publish commands by hand.
+# client; rosbag to record the topics, rostopic and rosservice to command by hand.
 packages+=(
   libroscpp-dev libtf2-ros-dev libgeometry-msgs-dev libnav-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev
   libstd-msgs-dev libstd-srvs-dev
-  python3-roslaunch rosout python3-rospy python3-rosbag python3-rostopic python3-pytest
+  python3-roslaunch rosout python3-rospy python3-rosbag python3-rostopic python3-rosservice python3-pytest
   python3-geometry-msgs python3-nav-msgs python3-sensor-msgs python3-std-msgs python3-std-srvs python3-visualization-msgs
 )
 # `scripts/install-deps.sh --rviz`: RViz for the launch file's view (and Xvfb and ImageMagick for a screenshot
