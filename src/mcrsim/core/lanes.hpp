@@ -9,21 +9,13 @@
 // Every function that takes or returns these vectors by value must be inlined into its kernel
 // (MCRSIM_ALWAYS_INLINE, which the compiler enforces), lambdas included: the baseline and the AVX2 clone pass
 // them differently, and a call between the two would read the wrong registers and memory. GCC's -Wpsabi note
-// about that ABI difference is off inside this header only; a source file that passes these vectors by value
-// turns it off around its own kernels with MCRSIM_LANES_BEGIN / MCRSIM_LANES_END.
+// about that ABI difference is off for the rod library only, the one that includes this header
+// (src/mcrsim/rod/CMakeLists.txt): GCC reports it while generating code, where a diagnostic pragma in the header
+// has no effect.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cstring>
-
-#if defined(__GNUC__) && !defined(__clang__)
-#define MCRSIM_LANES_BEGIN _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wpsabi\"")
-#define MCRSIM_LANES_END _Pragma("GCC diagnostic pop")
-#else
-#define MCRSIM_LANES_BEGIN
-#define MCRSIM_LANES_END
-#endif
-MCRSIM_LANES_BEGIN
 
 #define MCRSIM_ALWAYS_INLINE [[gnu::always_inline]] inline
 
@@ -167,4 +159,4 @@ MCRSIM_ALWAYS_INLINE void add_blocks(Eigen::Matrix<double, 6, 6>& m, const M3& b
 }
 
 }  // namespace mcrsim::lanes
-MCRSIM_LANES_END
+

@@ -12,7 +12,6 @@
 #include "mcrsim/rod/forces/cosserat_element.hpp"
 #include "mcrsim/rod/forces/magnetic_dipole.hpp"
 
-MCRSIM_LANES_BEGIN
 namespace mcrsim {
 
 using Eigen::Quaterniond;
@@ -513,4 +512,3 @@ RodEnergy BackwardEulerStepper::energy(const RodState& state, const MagneticFiel
 }
 
 }  // namespace mcrsim
-MCRSIM_LANES_END

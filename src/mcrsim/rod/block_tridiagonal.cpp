@@ -6,7 +6,6 @@
 #include "mcrsim/core/kernel.hpp"
 #include "mcrsim/core/lanes.hpp"
 
-MCRSIM_LANES_BEGIN
 namespace mcrsim {
 
 namespace {
@@ -236,4 +235,3 @@ MCRSIM_KERNEL void BlockTridiagonal::solve_from(std::vector<Vector6d>& b, int ne
 }
 
 }  // namespace mcrsim
-MCRSIM_LANES_END

@@ -6,7 +6,6 @@
 #include "mcrsim/core/lanes.hpp"
 #include "mcrsim/core/so3.hpp"
 
-MCRSIM_LANES_BEGIN
 namespace mcrsim {
 
 namespace {
@@ -144,4 +143,3 @@ ElementForces cosserat_element(const Vector3d& xa, const Eigen::Quaterniond& qa,
 }
 
 }  // namespace mcrsim
-MCRSIM_LANES_END
