@@ -65,6 +65,7 @@ class RodContactSolver {
                                   const BlockTridiagonal& matrix, const StepLoads& loads, Pass pass = Pass::first);
   // The contacts of an accepted step: the next step's warm start.
   void remember(const std::vector<RodContact>& contacts) { previous_ = contacts; }
+  const std::vector<RodContact>& remembered() const { return previous_; }
 
   // Whether the last correct() met an indefinite Delassus matrix (an unstable free motion): its correction
   // is then unreliable, and the step is better redone in smaller steps, whose inertia stabilises it.

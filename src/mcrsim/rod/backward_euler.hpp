@@ -82,6 +82,10 @@ class BackwardEulerStepper {
                                            const MagneticField& field, const StepLoads& loads);
   const Rod& rod() const { return rod_; }
   const StepperSettings& settings() const { return settings_; }
+  // Whether the last Newton solve's first full step was accepted (it decides how the next step's first trial is
+  // assembled): part of a simulation's saved state.
+  bool first_trial_accepted() const { return first_trial_accepted_; }
+  void set_first_trial_accepted(bool accepted) { first_trial_accepted_ = accepted; }
 
  private:
   // follow_chords: positions follow the rotation of the element chords to second order (see retract()).

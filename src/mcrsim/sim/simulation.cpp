@@ -4,6 +4,8 @@
 #include <cmath>
 #include <span>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/contact/mesh_io.hpp"
@@ -79,7 +81,8 @@ Simulation::Simulation(const Scene& scene, InputSchedule inputs, const anatomy::
   prescribe_outside_nodes();
   previous_tip_ = state_.position.back();
   command_ = inputs_.at(0.0);
-  scene_.emns->command(command_.field, distal_magnet_position());
+  command_point_ = distal_magnet_position();
+  scene_.emns->command(command_.field, command_point_);
 }
 
 void Simulation::prescribe_outside_nodes() {
@@ -226,7 +229,8 @@ void Simulation::step(const InputSample& command) {
     prescribe_outside_nodes();
   }
   // 2. Currents from the desired field.
-  scene_.emns->command(command_.field, distal_magnet_position());
+  command_point_ = distal_magnet_position();
+  scene_.emns->command(command_.field, command_point_);
   // 3-7. Field at each magnet, free motion, contacts.
   finest_ = 0;
   solve_step(dt, 0);
@@ -264,6 +268,50 @@ void Simulation::step(const InputSample& command) {
       throw SimulationError(message.str());
     }
   }
+}
+
+SimulationSnapshot Simulation::save_state() const {
+  SimulationSnapshot s;
+  s.state = state_;
+  s.time = time_;
+  s.inserted = inserted_;
+  s.advancer_force = advancer_force_;
+  s.command = command_;
+  s.command_point = command_point_;
+  s.contacts = contacts_;
+  if (contact_) s.remembered = contact_->remembered();
+  s.first_trial_accepted = stepper_->first_trial_accepted();
+  s.split = split_;
+  s.calm = calm_;
+  s.totals = totals_;
+  s.first_reached = first_reached_;
+  s.previous_tip = previous_tip_;
+  return s;
+}
+
+void Simulation::load_state(const SimulationSnapshot& s) {
+  const auto n = static_cast<std::size_t>(rod_.nodes());
+  if (s.state.position.size() != n || s.state.orientation.size() != n || s.state.velocity.size() != n ||
+      s.state.angular_velocity.size() != n) {
+    throw std::invalid_argument("the state has " + std::to_string(s.state.position.size()) +
+                                " nodes, this simulation's instrument " + std::to_string(n));
+  }
+  state_ = s.state;
+  time_ = s.time;
+  inserted_ = s.inserted;
+  advancer_force_ = s.advancer_force;
+  command_ = s.command;
+  command_point_ = s.command_point;
+  contacts_ = s.contacts;
+  if (contact_) contact_->remember(s.remembered);
+  stepper_->set_first_trial_accepted(s.first_trial_accepted);
+  split_ = s.split;
+  calm_ = s.calm;
+  totals_ = s.totals;
+  first_reached_ = s.first_reached;
+  previous_tip_ = s.previous_tip;
+  prescribe_outside_nodes();
+  scene_.emns->command(command_.field, command_point_);
 }
 
 }  // namespace mcrsim

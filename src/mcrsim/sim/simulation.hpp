@@ -27,6 +27,24 @@ struct SimulationTotals {
   double tip_path_length = 0.0;          // m
 };
 
+// Everything that determines the future of a Simulation, as plain data (Simulation::save_state): a run continued
+// from a snapshot is bit-identical to one that never stopped. The eMNS's state is its last command, solved again.
+struct SimulationSnapshot {
+  RodState state;
+  double time = 0.0;
+  double inserted = 0.0;
+  double advancer_force = 0.0;
+  InputSample command;
+  Eigen::Vector3d command_point = Eigen::Vector3d::Zero();  // where the eMNS solved the last command
+  std::vector<RodContact> contacts;    // of the last step
+  std::vector<RodContact> remembered;  // the contact solver's warm start
+  bool first_trial_accepted = true;    // the stepper's choice for the next step's first trial
+  int split = 0, calm = 0;             // step halving carried from step to step
+  SimulationTotals totals;
+  double first_reached = -1.0;
+  Eigen::Vector3d previous_tip = Eigen::Vector3d::Zero();
+};
+
 class Simulation {
  public:
   // `generated`: the scene's anatomy when the caller already generated it (else it is generated here).
@@ -62,6 +80,11 @@ class Simulation {
   bool tip_in_target() const { return target_ && target_->contains(state_.position.back()); }
   double first_reached() const { return first_reached_; }
 
+  // Snapshot of the state that determines the future; load_state() throws std::invalid_argument for a snapshot
+  // of another instrument (a different node count).
+  SimulationSnapshot save_state() const;
+  void load_state(const SimulationSnapshot& snapshot);
+
  private:
   void prescribe_outside_nodes();
   void solve_step(double dt, int depth);
@@ -88,6 +111,7 @@ class Simulation {
   // deepest level a part of this step was accepted at, and the steps in a row that needed no more than split_.
   int split_ = 0, finest_ = 0, calm_ = 0;
   Eigen::Vector3d previous_tip_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d command_point_ = Eigen::Vector3d::Zero();  // the distal magnet at the last eMNS command
 };
 
 }  // namespace mcrsim
