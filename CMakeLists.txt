@@ -21,6 +21,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
+include(cmake/python.cmake)
 
 # One static library per subsystem; `mcrsim::mcrsim` links them all.
 add_subdirectory(src/mcrsim)
@@ -36,4 +37,9 @@ endif()
 if(MCRSIM_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+# The Python package and its pytest suites (after the tests: they are registered with CTest).
+if(MCRSIM_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()

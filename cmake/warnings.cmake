@@ -20,6 +20,14 @@ function(mcrsim_add_subsystem name)
   add_library(mcrsim_${name} STATIC ${ARG_SOURCES})
   target_include_directories(mcrsim_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(mcrsim_${name} PUBLIC mcrsim_flags Eigen3::Eigen ${ARG_DEPS})
+  if(MCRSIM_BUILD_PYTHON)
+    # Also linked into the Python extension module; no interposition of its own functions (they inline as in
+    # an executable).
+    set_target_properties(mcrsim_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(mcrsim_${name} PRIVATE -fno-semantic-interposition)
+    endif()
+  endif()
 endfunction()
 
 # mcrsim_add_test(name SOURCES ... DEPS ...): one GoogleTest executable registered with CTest.
