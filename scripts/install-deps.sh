@@ -9,6 +9,7 @@ packages=(
   libassimp-dev libceres-dev libopencv-dev
   libopenvdb-dev libboost-iostreams-dev libcgal-dev libtinyxml2-dev
   python3 python3-numpy python3-matplotlib
+  python3-dev pybind11-dev python3-pytest
 )
 missing=()
 for p in "${packages[@]}"; do

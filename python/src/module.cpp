@@ -375,6 +375,25 @@ PYBIND11_MODULE(_mcrsim, m) {
              return a;
            })
       .def_property_readonly("observation_size", &NavigationTask::observation_size)
+      .def(
+          "run_steps",
+          [](NavigationTask& t, const py::array_t<double, py::array::c_style | py::array::forcecast>& actions) {
+            // The environment's step loop in C++ alone (step, observe, reset at the end of an episode): the
+            // reference for the cost of a step from Python. Returns the wall time, s.
+            if (actions.ndim() != 2 || actions.shape(1) != NavigationTask::kActionSize) {
+              throw std::invalid_argument("expected actions of shape (k, 3)");
+            }
+            const py::gil_scoped_release release;
+            std::vector<double> obs(static_cast<std::size_t>(t.observation_size()));
+            const auto start = std::chrono::steady_clock::now();
+            for (py::ssize_t i = 0; i < actions.shape(0); ++i) {
+              t.step(actions.data() + i * NavigationTask::kActionSize);
+              t.observe(obs.data());
+              if (t.done()) t.reset(std::nullopt);
+            }
+            return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          },
+          py::arg("actions"))
       .def("action_towards",
            [](const NavigationTask& t, const Eigen::Vector3d& d, double speed) { return vector3(t.action_towards(d, speed)); },
            py::arg("direction"), py::arg("speed"))
