@@ -1,5 +1,6 @@
 // The `_mcrsim` extension: the simulation, its state, the navigation task and its batches. The Python package
 // `mcrsim` (python/mcrsim/) builds the public API on it.
+#include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
