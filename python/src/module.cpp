@@ -84,9 +84,7 @@ py::array contacts(const Simulation& sim) {
 YAML::Node to_yaml(const py::handle& value, const std::string& where) {
   if (value.is_none()) return YAML::Node(YAML::NodeType::Null);
   if (py::isinstance<py::bool_>(value)) return YAML::Node(value.cast<bool>() ? "true" : "false");
-  if (py::isinstance<py::int_>(value) || py::hasattr(value, "__index__")) {
-    return YAML::Node(py::str(py::int_(py::reinterpret_borrow<py::object>(value))).cast<std::string>());
-  }
+  if (py::isinstance<py::int_>(value)) return YAML::Node(py::str(value).cast<std::string>());
   if (py::isinstance<py::float_>(value)) return YAML::Node(py::repr(value).cast<std::string>());
   if (py::isinstance<py::str>(value)) return YAML::Node(value.cast<std::string>());
   if (py::isinstance<py::dict>(value)) {
@@ -104,7 +102,8 @@ YAML::Node to_yaml(const py::handle& value, const std::string& where) {
     for (const auto& v : value) seq.push_back(to_yaml(v, where));
     return seq;
   }
-  if (py::isinstance<py::float_>(value.attr("__float__")())) {
+  if (py::hasattr(value, "__index__")) return YAML::Node(py::str(value.attr("__index__")()).cast<std::string>());
+  if (py::hasattr(value, "__float__")) {
     return YAML::Node(py::repr(value.attr("__float__")()).cast<std::string>());
   }
   throw InputError("scene dict", where, "a number, string, bool, list or dict, not " +

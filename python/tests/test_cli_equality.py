@@ -5,7 +5,7 @@ import pytest
 import mcrsim
 
 
-@pytest.mark.parametrize("scene,duration", [("aortic_arch_medium.yaml", 3.0), ("planar_vasculature.yaml", 2.0)])
+@pytest.mark.parametrize("scene,duration", [("aortic_arch_medium.yaml", 14.0), ("planar_vasculature.yaml", 2.0)])
 def test_run_writes_the_cli_tip_csv_byte_for_byte(cli, scenes, tmp_path, scene, duration):
     cli("run", scenes / scene, "--duration", duration, "--out", tmp_path / "cli", "--quiet")
     sim = mcrsim.Simulation(scenes / scene)
@@ -19,7 +19,7 @@ def test_run_writes_the_cli_tip_csv_byte_for_byte(cli, scenes, tmp_path, scene, 
             for t, p, q in zip(result["t"], result["tip_position"], result["tip_quaternion"])]
     assert "t,x,y,z,qx,qy,qz,qw\n" + "\n".join(rows) + "\n" == cli_tip
     assert len(rows) == round(duration / sim.time_step) + 1
-    # The task scene's contact: the run met the walls.
+    # The task scene's run meets the walls from 12.9 s on.
     if scene.startswith("aortic"):
         assert (tmp_path / "cli" / "contacts.csv").read_text().count("\n") > 10
 

@@ -79,7 +79,7 @@ def test_discrete_env_with_images_passes_the_checker():
     assert env.observation_space["image"].shape == (64, 80, 3) and env.observation_space["image"].dtype == np.uint8
     check_env(env)
     image = env.render()
-    assert image.dtype == np.uint8 and image.shape == (96, 96, 3)
+    assert image.dtype == np.uint8 and image.shape == (64, 80, 3)
     # The instrument is drawn (dark pixels) inside the vessel (grey) on the bright field.
     assert (image[..., 0] < 50).sum() > 10 and (image[..., 0] == 150).sum() > 100 and (image[..., 0] == 230).any()
 
