@@ -368,6 +368,26 @@ PYBIND11_MODULE(_mcrsim, m) {
              }
              return outcome_tuple(o);
            })
+      .def("step_observe",
+           [](NavigationTask& t, const py::array_t<double, py::array::c_style | py::array::forcecast>& action) {
+             // One call per environment step: the outcome, the observation and the numbers of the info dict.
+             if (action.size() != NavigationTask::kActionSize) {
+               throw std::invalid_argument("expected an action of " + std::to_string(NavigationTask::kActionSize) +
+                                           " numbers, got " + std::to_string(action.size()));
+             }
+             py::array_t<double> obs(t.observation_size());
+             StepOutcome o;
+             double distance = 0.0;
+             {
+               const py::gil_scoped_release release;
+               o = t.step(action.data());
+               t.observe(obs.mutable_data());
+               distance = (t.simulation().state().position.back() - t.target().reference_point()).norm();
+             }
+             return py::make_tuple(obs, o.reward, o.terminated, o.truncated,
+                                   o.error.empty() ? py::object(py::none()) : py::object(py::str(o.error)), o.progress,
+                                   o.contact_force, t.simulation().time(), t.path_progress(), distance);
+           })
       .def("observe",
            [](const NavigationTask& t) {
              py::array_t<double> a(t.observation_size());

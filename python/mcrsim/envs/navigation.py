@@ -150,6 +150,8 @@ class ObservationLayout:
 
     def split(self, flat):
         """A dict of views of `flat` (shape (size,) or (n, size))."""
+        if flat.ndim == 1:
+            return {name: flat[a:b] if len(shape) == 1 else flat[a:b].reshape(shape) for name, a, b, shape in self.parts}
         lead = flat.shape[:-1]
         return {name: flat[..., a:b].reshape(*lead, *shape) for name, a, b, shape in self.parts}
 
@@ -208,16 +210,19 @@ class NavigationEnv(_Base):
                          None if parameters is None else make_parameters(parameters, self._task.parameters),
                          None if randomization is None else make_randomization(randomization))
         self._needs_reset = False
-        return self._observation(self._task.observe()), self._info()
+        info = self._info()
+        self._parameters, self._path_length = info["parameters"], info["path_length"]
+        return self._observation(self._task.observe()), info
 
     def step(self, action):
         if self._needs_reset:
             raise RuntimeError("reset() must be called before step() (and after an episode ends)")
-        reward, terminated, truncated, error, progress, force = self._task.step(self._continuous(action))
+        flat, reward, terminated, truncated, error, progress, force, t, s, distance = \
+            self._task.step_observe(self._continuous(action))
         self._needs_reset = terminated or truncated
-        info = self._info()
-        info.update(error=error or None, progress=progress, contact_force=force)
-        return self._observation(self._task.observe()), reward, terminated, truncated, info
+        info = {"t": t, "path_progress": s, "path_length": self._path_length, "distance_to_target": distance,
+                "parameters": dict(self._parameters), "error": error, "progress": progress, "contact_force": force}
+        return self._observation(flat), reward, terminated, truncated, info
 
     def render(self):
         return self._render(self._task.simulation)
@@ -244,7 +249,7 @@ class NavigationEnv(_Base):
     def _continuous(self, action):
         if self.discrete:
             return DISCRETE_ACTIONS[int(action)]
-        return np.asarray(action, dtype=np.float64).reshape(3)
+        return action
 
     def _info(self):
         t = self._task
