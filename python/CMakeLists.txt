@@ -35,10 +35,11 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/_version.py.in ${package_dir}/_versio
 add_custom_target(mcrsim_python ALL DEPENDS ${copied})
 add_dependencies(_mcrsim mcrsim_python)
 
-# `cmake --install` puts the package in the interpreter's platform site-packages under the prefix.
+# `cmake --install` puts the package in lib/pythonX.Y/dist-packages under the prefix (Debian's name, on its
+# interpreter's path for /usr/local), or site-packages for other interpreters.
 if(NOT DEFINED MCRSIM_PYTHON_INSTALL_DIR)
   execute_process(COMMAND ${Python_EXECUTABLE} -c
-    "import sysconfig; print(sysconfig.get_path('platlib', vars={'platbase': '', 'base': ''}).lstrip('/'))"
+    "import sys; d = 'dist' if any(p.endswith('dist-packages') for p in sys.path) else 'site'; print('lib/python%d.%d/%s-packages' % (*sys.version_info[:2], d))"
     OUTPUT_VARIABLE python_platlib OUTPUT_STRIP_TRAILING_WHITESPACE)
   set(MCRSIM_PYTHON_INSTALL_DIR ${python_platlib} CACHE PATH "Where `cmake --install` puts the mcrsim package")
 endif()
