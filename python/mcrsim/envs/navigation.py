@@ -149,11 +149,12 @@ class ObservationLayout:
         return Dict(spaces)
 
     def split(self, flat):
-        """A dict of views of `flat` (shape (size,) or (n, size))."""
+        """A dict of views of `flat` (shape (size,), or (n, size) for a batch)."""
         if flat.ndim == 1:
             return {name: flat[a:b] if len(shape) == 1 else flat[a:b].reshape(shape) for name, a, b, shape in self.parts}
-        lead = flat.shape[:-1]
-        return {name: flat[..., a:b].reshape(*lead, *shape) for name, a, b, shape in self.parts}
+        n = flat.shape[0]
+        return {name: flat[:, a:b] if len(shape) == 1 else flat[:, a:b].reshape(n, *shape)
+                for name, a, b, shape in self.parts}
 
 
 class NavigationEnv(_Base):

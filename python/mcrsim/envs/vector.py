@@ -83,8 +83,9 @@ class VectorEnv:
         obs, rewards, terminated, truncated, errors, final, progress, force = self._batch.step(actions)
         ended = terminated | truncated
         final_obs = np.empty(self.num_envs, dtype=object)
-        for i in np.flatnonzero(ended):
-            final_obs[i] = self.layout.split(final[i])
+        if ended.any():
+            for i in np.flatnonzero(ended):
+                final_obs[i] = self.layout.split(final[i])
         infos = {"error": np.array([e or None for e in errors], dtype=object), "progress": progress,
                  "contact_force": force, "final_observation": final_obs, "_final_observation": ended}
         return self.layout.split(obs), rewards, terminated, truncated, infos
