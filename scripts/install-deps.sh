@@ -10,6 +10,7 @@ packages=(
   libopenvdb-dev libboost-iostreams-dev libcgal-dev libtinyxml2-dev
   python3 python3-numpy python3-matplotlib
   libopenmpi-dev openmpi-bin
+  python3-dev pybind11-dev python3-pytest
 )
 # The ROS 1 bridge (`mcrsim ros`, built when these are found) and its test against a real roscore: roscpp and
 # the message packages to build; roscore (python3-roslaunch), rosout, rospy and the Python messages for the test

@@ -1,0 +1,26 @@
+# The Python package (python/): on by default when pybind11 and the Python headers are found.
+# Debian's interpreter is preferred: python3-numpy and python3-pytest are installed for it, and another python3
+# earlier on PATH (a pyenv shim, a virtual environment) may lack them. -DPython_EXECUTABLE=... overrides.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the mcrsim package")
+endif()
+find_package(Python 3.8 COMPONENTS Interpreter Development.Module QUIET)
+set(PYBIND11_FINDPYTHON ON)
+if(Python_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+# Off by default in the sanitizer build: an instrumented extension cannot be loaded by an uninstrumented python3.
+if(Python_FOUND AND pybind11_FOUND AND NOT MCRSIM_SANITIZE)
+  set(mcrsim_python_default ON)
+else()
+  set(mcrsim_python_default OFF)
+endif()
+option(MCRSIM_BUILD_PYTHON "Build the Python package (pybind11)" ${mcrsim_python_default})
+if(MCRSIM_BUILD_PYTHON)
+  if(NOT (Python_FOUND AND pybind11_FOUND))
+    message(FATAL_ERROR "MCRSIM_BUILD_PYTHON needs pybind11 and the Python headers (Debian: pybind11-dev python3-dev)")
+  endif()
+  message(STATUS "Python package: on (${Python_EXECUTABLE}, pybind11 ${pybind11_VERSION})")
+else()
+  message(STATUS "Python package: off (needs pybind11-dev and python3-dev)")
+endif()
