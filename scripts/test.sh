@@ -18,7 +18,8 @@ case "${1:-}" in
   --check)
     dir=build-check
     flags=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1" "-DCMAKE_CXX_FLAGS=-DMCRSIM_PORTABLE_KERNELS"
-           "-DMCRSIM_ONLY=core;field;rod;contact" -DMCRSIM_BUILD_BENCHMARKS=OFF)
+           "-DMCRSIM_ONLY=core;field;rod;contact" -DMCRSIM_BUILD_BENCHMARKS=OFF -DMCRSIM_BUILD_PYTHON=OFF
+           -DMCRSIM_WITH_ROS=OFF)
     export MCRSIM_SHARED_DIR="$PWD/$dir/no-shared-data"
     ;;
   "")
