@@ -24,6 +24,9 @@ find_package(CLI11 REQUIRED)
 
 # One static library per subsystem; `mcrsim::mcrsim` links them all.
 add_subdirectory(src/mcrsim)
+if(NOT MCRSIM_ONLY)
+  add_subdirectory(web)  # mcrsim serve: server library and page
+endif()
 add_subdirectory(apps/mcrsim)
 
 if(MCRSIM_BUILD_TESTS)

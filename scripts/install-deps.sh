@@ -9,6 +9,7 @@ packages=(
   libassimp-dev libceres-dev libopencv-dev
   libopenvdb-dev libboost-iostreams-dev libcgal-dev libtinyxml2-dev
   python3 python3-numpy python3-matplotlib
+  libboost-dev libboost-system-dev nodejs npm chromium
 )
 missing=()
 for p in "${packages[@]}"; do
