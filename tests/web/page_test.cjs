@@ -20,32 +20,39 @@ const sleep = ms => new Promise(r => setTimeout(r, ms));
     const page = context.pages()[0] || await context.newPage();
     page.on('pageerror', e => browserErrors.push(String(e)));
     await page.goto(url);
-    await page.waitForFunction(() => window.mcrsim && window.mcrsim.scenes >= 1 && window.mcrsim.states > 3, null, { timeout: 60000 });
-    const state = () => page.evaluate(() => window.mcrsim.state);
+    await page.waitForFunction(() => window.mcrsim && window.mcrsim.scenes >= 1 && window.mcrsim.states > 3 && window.mcrsim.latest, null, { timeout: 60000 });
+    console.log(`WebGL in software: ${await page.evaluate(() => window.mcrsim.softwareGl)}`);
+    const state = () => page.evaluate(() => window.mcrsim.latest);
     const before = await state();
     assert.equal(before.type, 'state');
 
-    // Insert: hold W for 1.5 s at real time (10 mm/s).
-    await page.keyboard.down('w');
-    await sleep(1500);
-    await page.keyboard.up('w');
-    await sleep(300);
-    const inserted = await state();
-    const gained = inserted.inserted_length - before.inserted_length;
-    console.log(`inserted ${(gained * 1000).toFixed(1)} mm while W was held 1.5 s`);
-    assert.ok(gained > 0.005, `inserted length grew by ${gained} m`);
+    // The page is slow where WebGL runs in software on a loaded machine: each step waits (up to 30 s) for the
+    // state to show what the keys asked for, instead of assuming a frame rate.
+    const waitState = (predicate, arg) => page.waitForFunction(predicate, arg, { timeout: 30000, polling: 100 });
 
-    // Turn the field: hold the left arrow for 1 s (60 deg/s of azimuth).
-    await page.keyboard.down('ArrowLeft');
-    await sleep(1000);
-    await page.keyboard.up('ArrowLeft');
-    await sleep(300);
+    // Insert: hold W: the page commands 10 mm/s; hold on for 2 s of simulated time, then release.
+    await page.keyboard.down('w');
+    const holding = await (await waitState(() => window.mcrsim.latest.command.insertion_speed === 0.01 && window.mcrsim.latest)).jsonValue();
+    await waitState(t => window.mcrsim.latest.t > t + 2, holding.t);
+    await page.keyboard.up('w');
+    const released = await (await waitState(() => window.mcrsim.latest.command.insertion_speed === 0 && window.mcrsim.latest)).jsonValue();
+    const gained = released.inserted_length - before.inserted_length;
+    console.log(`inserted ${(gained * 1000).toFixed(1)} mm while W was held (real-time factor ${released.real_time_factor.toFixed(2)})`);
+    assert.ok(gained > 0.015, `inserted length grew by ${gained} m (10 mm/s for more than 2 s)`);
+
+    // Turn the field: hold the down arrow (inclination, 60 deg/s) until the applied field has turned by 30 deg.
+    const angle = (a, b) => Math.acos(Math.max(-1, Math.min(1, (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (Math.hypot(...a) * Math.hypot(...b))))) * 180 / Math.PI;
+    const field0 = released.field;
+    await page.keyboard.down('ArrowDown');
+    await waitState(([f, turn]) => {
+      const b = window.mcrsim.latest.field;
+      const c = (f[0] * b[0] + f[1] * b[1] + f[2] * b[2]) / (Math.hypot(...f) * Math.hypot(...b));
+      return Math.acos(Math.max(-1, Math.min(1, c))) * 180 / Math.PI > turn;
+    }, [field0, 30]);
+    await page.keyboard.up('ArrowDown');
     const turned = await state();
-    const a = inserted.field, b = turned.field;
-    const dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    const angle = Math.acos(Math.max(-1, Math.min(1, dot / (Math.hypot(...a) * Math.hypot(...b))))) * 180 / Math.PI;
-    console.log(`field turned by ${angle.toFixed(1)} deg while the left arrow was held 1 s`);
-    assert.ok(angle > 20, `the field turned by ${angle} deg`);
+    console.log(`field turned by ${angle(field0, turned.field).toFixed(1)} deg by the down arrow, |b| ${Math.hypot(...turned.field)} T`);
+    assert.ok(Math.abs(Math.hypot(...turned.field) - Math.hypot(...field0)) < 1e-12, 'the arrow keys turn the field, its magnitude stays');
 
     // Garbage over a second WebSocket: an error comes back, and the session goes on.
     const error = await page.evaluate(() => new Promise((resolve, reject) => {
@@ -57,13 +64,12 @@ const sleep = ms => new Promise(r => setTimeout(r, ms));
     console.log(`garbage answered: ${error}`);
     assert.match(error, /not valid JSON/);
     const t0 = (await state()).t;
-    await sleep(500);
-    assert.ok((await state()).t > t0, 'the simulation goes on after the garbage');
+    await waitState(t => window.mcrsim.latest.t > t, t0);  // the simulation goes on after the garbage
 
     // Rates at real time: states received and frames drawn per second over 3 s.
-    const s0 = await page.evaluate(() => window.mcrsim.states);
+    const s0 = await page.evaluate(() => window.mcrsim.received);
     await sleep(3000);
-    const s1 = await page.evaluate(() => window.mcrsim.states);
+    const s1 = await page.evaluate(() => window.mcrsim.received);
     const fps = await page.evaluate(() => window.mcrsim.fps);
     const realtime = await state();
     // Server speed while streaming: as fast as possible for 3 s.

@@ -116,7 +116,15 @@ TEST(TrainingSession, StateAndSceneMessagesCarryTheContract) {
   EXPECT_TRUE(scene["mesh"].is_null());  // free space
   EXPECT_EQ(scene["instrument"]["nodes"], 16);
   EXPECT_EQ(scene["instrument"]["magnets"].size(), 1u);
-  EXPECT_EQ(scene["field_grid"].size(), 75u);
+  // The arrow grid spans the workspace: 3 to 7 points along each axis, all inside the bounds.
+  EXPECT_GE(scene["field_grid"].size(), 27u);
+  EXPECT_LE(scene["field_grid"].size(), 343u);
+  for (const json& p : scene["field_grid"]) {
+    for (std::size_t a = 0; a < 3; ++a) {
+      EXPECT_GE(p[a].get<double>(), scene["bounds"]["min"][a].get<double>());
+      EXPECT_LE(p[a].get<double>(), scene["bounds"]["max"][a].get<double>());
+    }
+  }
 
   const json state = s.state_message(Telemetry{});
   EXPECT_EQ(state["type"], "state");
@@ -125,7 +133,7 @@ TEST(TrainingSession, StateAndSceneMessagesCarryTheContract) {
   const Eigen::Vector3d tip = s.simulation().state().position.back();
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(state["tip"]["position"][static_cast<std::size_t>(i)].get<double>(), tip[i]);
-    EXPECT_EQ(state["nodes"][15][static_cast<std::size_t>(i)].get<double>(), tip[i]);
+    EXPECT_NEAR(state["nodes"][15][static_cast<std::size_t>(i)].get<double>(), tip[i], 0.5e-7);  // drawn: 0.1 um
   }
   EXPECT_NEAR(Eigen::Vector3d(state["tip"]["direction"][0], state["tip"]["direction"][1], state["tip"]["direction"][2]).norm(), 1.0, 1e-12);
   EXPECT_EQ(state["field"], json::array({0.003, 0.004, 0.0}));

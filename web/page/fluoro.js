@@ -2,11 +2,11 @@
 // along the ray, so the vessels are drawn as faint dark layers that darken where they overlap (much darker
 // while contrast is held) and the radio-opaque instrument and magnets black, on a bright, noisy field.
 import * as THREE from 'three';
-import { presetView, tubeGeometry, vec3 } from './view3d.js';
+import { SOFTWARE_GL, presetView, tubeGeometry, vec3 } from './view3d.js';
 
 export class Fluoro {
   constructor(canvas) {
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: !SOFTWARE_GL, preserveDrawingBuffer: true });
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0xbdbdb4);
     this.camera = new THREE.OrthographicCamera(-1, 1, 1, -1, 1e-4, 10);

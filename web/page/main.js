@@ -1,6 +1,6 @@
 // The page of `mcrsim serve`: connects to /ws, draws the scene and every state, sends the operator's
 // commands, and keeps the training metrics.
-import { View3D, meshGeometry } from './view3d.js';
+import { SOFTWARE_GL, View3D, meshGeometry } from './view3d.js';
 import { Fluoro } from './fluoro.js';
 import { Controls } from './controls.js';
 
@@ -8,15 +8,20 @@ const $ = id => document.getElementById(id);
 const view = new View3D($('view3d'));
 const fluoro = new Fluoro($('fluoro'));
 let socket = null, scene = null, state = null, role = 'watch';
+let pending = null;  // the latest state received, drawn at the next frame (older ones are superseded)
 let lastSent = '', lastSentAt = 0;
 let fluoroOn = true, contrast = false;
 // Exposed for the browser test and for a look from the console.
-const debug = window.mcrsim = { states: 0, scenes: 0, errors: [], fps: 0, state: null, scene: null };
+const debug = window.mcrsim = { softwareGl: SOFTWARE_GL, states: 0, received: 0, sent: 0, scenes: 0, errors: [], fps: 0, state: null, latest: null, scene: null };
 
 const metrics = { fluoroTime: 0, maxContact: 0, warnTime: 0, path: 0, lastT: 0, lastTip: null, resets: 0, reached: null };
 function resetMetrics() { Object.assign(metrics, { fluoroTime: 0, maxContact: 0, warnTime: 0, path: 0, lastT: 0, lastTip: null, reached: null }); }
 
-function send(msg) { if (socket && socket.readyState === 1) socket.send(JSON.stringify(msg)); }
+function send(msg) {
+  if (!socket || socket.readyState !== 1) return;
+  socket.send(JSON.stringify(msg));
+  debug.sent = (debug.sent || 0) + 1;
+}
 
 const controls = new Controls({
   pause: () => send({ type: state && state.paused ? 'resume' : 'pause' }),
@@ -32,7 +37,7 @@ function connect() {
   socket.onclose = () => { $('connection').textContent = 'disconnected, retrying…'; setTimeout(connect, 1000); };
   socket.onmessage = e => {
     const m = JSON.parse(e.data);
-    if (m.type === 'state') onState(m);
+    if (m.type === 'state') { pending = m; debug.latest = m; debug.received = (debug.received || 0) + 1; }
     else if (m.type === 'scene') onScene(m);
     else if (m.type === 'hello' || m.type === 'role') { role = m.role; $('connection').textContent = role === 'control' ? 'in control' : 'watching (another client controls)'; }
     else if (m.type === 'error') { debug.errors.push(m.message); console.warn('mcrsim:', m.message); }
@@ -51,6 +56,7 @@ async function onScene(m) {
   $('current-bars').innerHTML = '<div></div>'.repeat(m.emns.coils);
   resetMetrics();
   state = null;
+  pending = null;
   lastSent = '';
   debug.scenes += 1;
 }
@@ -144,9 +150,11 @@ $('scenario').onchange = e => send({ type: 'scenario', name: e.target.value });
 $('report').onclick = report;
 for (const b of document.querySelectorAll('[data-camera]')) b.onclick = () => view.setCamera(b.dataset.camera);
 
-let previous = performance.now(), frames = 0, fpsFrom = previous;
-function frame(now) {
-  const dt = Math.min(0.1, (now - previous) / 1000);
+// Inputs and commands on a timer of their own (30 Hz), so that steering does not depend on the frame rate.
+let previous = performance.now();
+setInterval(() => {
+  const now = performance.now();
+  const dt = Math.min(0.25, (now - previous) / 1000);
   previous = now;
   controls.update(dt);
   if (state && role === 'control') {
@@ -155,8 +163,15 @@ function frame(now) {
     if (text !== lastSent || now - lastSentAt > 1000) { send(msg); lastSent = text; lastSentAt = now; }
   }
   $('gamepad').textContent = controls.padName ? `gamepad: ${controls.padName}` : 'no gamepad (press a button on it to connect)';
+}, 33);
+
+// Drawing: the 3-D view every frame, the fluoroscopy view pulsed at 15 images per second (as pulsed
+// fluoroscopy does), or not at all while it is off (last image hold).
+let frames = 0, fpsFrom = performance.now(), lastPulse = 0;
+function frame(now) {
+  if (pending) { const s = pending; pending = null; onState(s); }
   view.render();
-  if (fluoroOn) fluoro.render();
+  if (fluoroOn && now - lastPulse >= 1000 / 15) { fluoro.render(); lastPulse = now; }
   frames += 1;
   if (now - fpsFrom >= 1000) { debug.fps = (frames * 1000) / (now - fpsFrom); frames = 0; fpsFrom = now; }
   requestAnimationFrame(frame);

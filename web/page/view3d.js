@@ -5,6 +5,17 @@ import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 
 export function vec3(a) { return new THREE.Vector3(a[0], a[1], a[2]); }
 
+// A software rasteriser (SwiftShader, llvmpipe: a machine without a GPU, a headless browser) draws without
+// multisampling, at one pixel per CSS pixel.
+export const SOFTWARE_GL = (() => {
+  const gl = document.createElement('canvas').getContext('webgl2') || document.createElement('canvas').getContext('webgl');
+  if (!gl) return true;
+  const ext = gl.getExtension('WEBGL_debug_renderer_info');
+  const name = ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+  gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return /swiftshader|llvmpipe|software/i.test(String(name));
+})();
+
 // The anatomy mesh from the server's binary: u32 vertex count, u32 triangle count, f32 xyz, u32 ijk.
 export function meshGeometry(buffer) {
   const head = new Uint32Array(buffer, 0, 2);
@@ -45,8 +56,8 @@ export function presetView(bounds, name) {
 
 export class View3D {
   constructor(canvas) {
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: !SOFTWARE_GL, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(SOFTWARE_GL ? 1 : Math.min(window.devicePixelRatio, 1.5));
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0x1b2028);
     this.camera = new THREE.PerspectiveCamera(40, 1, 1e-4, 10);
@@ -108,7 +119,7 @@ export class View3D {
     }
     // Field arrows on the grid, and the desired field at p0.
     const spacing = this.extent / 6;
-    this.arrowLength = spacing * 0.8;
+    this.arrowLength = spacing * 0.6;
     for (const p of scene.field_grid) {
       const a = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), vec3(p), this.arrowLength, 0x9fd0ff, this.arrowLength * 0.3, this.arrowLength * 0.15);
       a.line.material.transparent = true;
@@ -118,7 +129,7 @@ export class View3D {
     }
     this.bigArrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), vec3(scene.p0), spacing * 2, 0xffd84a, spacing * 0.5, spacing * 0.25);
     this.world.add(this.bigArrow);
-    this.radius = Math.max(scene.instrument.outer_radius, this.extent / 600);
+    this.radius = Math.max(1.5 * scene.instrument.outer_radius, this.extent / 350);
     for (const m of scene.instrument.magnets) {
       const r = Math.max(m.outer_diameter / 2, this.radius * 1.3);
       const mesh = new THREE.Mesh(new THREE.CylinderGeometry(r, r, Math.max(m.length, 2 * r), 16), this.magnetMaterial);

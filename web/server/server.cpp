@@ -135,6 +135,10 @@ class WsClient : public std::enable_shared_from_this<WsClient> {
   int id() const { return id_; }
 
   void start(http::request<http::string_body> request) {
+    // A small kernel send buffer: a client that reads slowly fills it soon, and then its states are dropped in
+    // the send queue (newest kept) instead of piling up seconds old in the socket.
+    beast::error_code ignored;
+    beast::get_lowest_layer(ws_).socket().set_option(asio::socket_base::send_buffer_size(64 * 1024), ignored);
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
     ws_.read_message_max(0);  // any size is read (and discarded past the protocol's limit), then refused
     ws_.async_accept(request, [self = shared_from_this()](beast::error_code ec) {
@@ -376,7 +380,7 @@ struct Server::Impl {
     const double period = 1.0 / options.state_rate;
     std::deque<std::pair<double, long>> step_samples;  // (wall, steps) over the last second
     std::deque<double> state_times;
-    double last_state = -1.0, last_flush = wall_seconds();
+    double next_state = wall_seconds(), last_flush = next_state;
     long steps = 0;
     hub.publish_scene(share(dump(session.scene_message())), session.mesh());
     pacer.anchor(wall_seconds(), session.simulation().time());
@@ -419,8 +423,9 @@ struct Server::Impl {
       }
       // 3. The state, at the state rate.
       now = wall_seconds();
-      if (now - last_state >= period) {
-        last_state = now;
+      if (now >= next_state) {
+        // A fixed cadence (not `period` after the last state, which adds each wake-up's latency to the period).
+        next_state = std::max(next_state + period, now);
         pacer.sample(now, session.simulation().time());
         step_samples.emplace_back(now, steps);
         while (step_samples.size() > 2 && step_samples.front().first < now - 1.0) step_samples.pop_front();
@@ -439,7 +444,7 @@ struct Server::Impl {
         last_flush = now;
       }
       // 4. Until the next step or state falls due, or a message arrives.
-      double until = last_state + period;
+      double until = next_state;
       if (session.running()) until = std::min(until, pacer.due_at(session.simulation().time(), session.simulation().time_step()));
       inbox = hub.wait(until, stop);
     }

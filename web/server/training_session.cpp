@@ -1,6 +1,7 @@
 #include "training_session.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fmt/format.h>
 
@@ -15,6 +16,12 @@ namespace {
 using nlohmann::json;
 
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+// For drawing only: rounded to 1 / `per_unit` (a power of ten: the result is the nearest short decimal), so
+// that the numbers are short in JSON (states go out 60 times a second).
+json rounded(const Eigen::Vector3d& v, double per_unit) {
+  const auto r = [per_unit](double x) { return std::round(x * per_unit) / per_unit + 0.0; };
+  return json::array({r(v.x()), r(v.y()), r(v.z())});
+}
 
 template <class... Ts>
 struct Overloaded : Ts... {
@@ -43,15 +50,17 @@ SharedText pack_mesh(const TriangleMesh& mesh) {
   return std::make_shared<const std::string>(std::move(bytes));
 }
 
-// Points of the field-arrow grid through the workspace: 7 x 7 in a flat workspace (a planar phantom), else
-// 5 x 5 x 3 with three layers along its thinnest axis; inset from the bounds.
+// Points of the field-arrow grid through the workspace: about six arrows along its longest side and as many
+// along the others as the same spacing fits (at least three where the workspace is not flat, one in the plane of
+// a flat one: a planar phantom), inset from the bounds.
 std::vector<Eigen::Vector3d> field_grid(const Eigen::AlignedBox3d& box) {
   const Eigen::Vector3d size = box.sizes();
-  Eigen::Index thin = 0;
-  size.minCoeff(&thin);
-  const bool flat = size[thin] < 0.2 * size.maxCoeff();
+  const double spacing = size.maxCoeff() / 6.0;
   std::array<int, 3> count{};
-  for (int a = 0; a < 3; ++a) count[static_cast<std::size_t>(a)] = a == thin ? (flat ? 1 : 3) : (flat ? 7 : 5);
+  for (int a = 0; a < 3; ++a) {
+    const bool flat = size[a] < 0.2 * size.maxCoeff() && size[a] < 0.01;
+    count[static_cast<std::size_t>(a)] = flat ? 1 : std::clamp(static_cast<int>(std::lround(size[a] / spacing)) + 1, 3, 7);
+  }
   std::vector<Eigen::Vector3d> points;
   const auto coordinate = [&](int axis, int i) {
     const int n = count[static_cast<std::size_t>(axis)];
@@ -120,8 +129,8 @@ void TrainingSession::start(const std::filesystem::path& scene_file) {
   mesh_ = mesh.vertices.empty() ? nullptr : pack_mesh(mesh);
   bounds_.setEmpty();
   for (const Eigen::Vector3d& v : mesh.vertices) bounds_.extend(v);
-  for (const Eigen::Vector3d& p : sim_->state().position) bounds_.extend(p);
   if (mesh.vertices.empty()) {
+    for (const Eigen::Vector3d& p : sim_->state().position) bounds_.extend(p);
     // Free space: the instrument's reach around its base.
     const double reach = sim_->rod().total_length();
     bounds_.extend(sim_->state().position.back() + Eigen::Vector3d::Constant(0.5 * reach));
@@ -260,21 +269,21 @@ json TrainingSession::state_message(const Telemetry& telemetry) const {
   j["generation"] = generation_;
   j["tip"] = {{"position", vec(s.position.back())}, {"direction", vec(s.orientation.back() * Eigen::Vector3d::UnitX())}};
   json nodes = json::array();
-  for (const Eigen::Vector3d& p : s.position) nodes.push_back(vec(p));
+  for (const Eigen::Vector3d& p : s.position) nodes.push_back(rounded(p, 1e7));  // 0.1 um
   j["nodes"] = nodes;
   json magnets = json::array();
   for (int i = 0; i < sim.rod().magnet_dipoles; ++i) {
     const NodeDipole& d = sim.rod().dipoles[static_cast<std::size_t>(i)];
     const auto n = static_cast<std::size_t>(d.node);
-    magnets.push_back({{"position", vec(s.position[n] + s.orientation[n] * d.offset)},
-                       {"direction", vec((s.orientation[n] * d.moment).normalized())}});
+    magnets.push_back({{"position", rounded(s.position[n] + s.orientation[n] * d.offset, 1e7)},
+                       {"direction", rounded((s.orientation[n] * d.moment).normalized(), 1e6)}});
   }
   j["magnets"] = magnets;
   j["field"] = vec(sim.command().field);
   j["command"] = {{"field", vec(command_.field)}, {"insertion_speed", command_.insertion_speed}};
   j["field_at_tip"] = vec(sim.emns().sample(s.position.back()).b);
   json grid = json::array();
-  for (const Eigen::Vector3d& p : grid_) grid.push_back(vec(sim.emns().sample(p).b));
+  for (const Eigen::Vector3d& p : grid_) grid.push_back(rounded(sim.emns().sample(p).b, 1e9));  // 1 nT
   j["field_grid"] = grid;
   const Eigen::VectorXd currents = sim.emns().currents();
   if (currents.size() > 0) j["currents"] = std::vector<double>(currents.data(), currents.data() + currents.size());
