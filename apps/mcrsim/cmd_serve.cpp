@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <system_error>
 
 #include "commands.hpp"
 #include "server.hpp"
@@ -30,13 +29,7 @@ int serve(const ServeOptions& o) {
   options.session.scene_file = o.scene;
   options.session.scenes_dir = o.scenes;
   if (!o.record.empty()) options.session.record_dir = o.record;
-  std::unique_ptr<web::Server> server;
-  try {
-    server = std::make_unique<web::Server>(options);
-  } catch (const std::system_error& e) {
-    std::cerr << "mcrsim serve: cannot listen on " << o.host << ":" << o.port << " (--host, --port): " << e.what() << "\n";
-    return 2;
-  }
+  const auto server = std::make_unique<web::Server>(options);  // a bad scene, folder or address: InputError
   std::cout << "mcrsim serve: http://" << o.host << ":" << server->port() << "/ (WebSocket /ws), scene " << o.scene
             << (o.record.empty() ? "" : ", recording into " + o.record) << "; Ctrl-C stops" << std::endl;
   server->run();

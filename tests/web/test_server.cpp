@@ -9,6 +9,7 @@
 #include <fstream>
 #include <thread>
 
+#include "mcrsim/core/error.hpp"
 #include "server.hpp"
 #include "web_test_scene.hpp"
 
@@ -189,6 +190,24 @@ TEST(Server, HttpServesThePageFolderOnly) {
   }
   EXPECT_EQ(http_get(server.port(), "/mesh.bin"), 404);  // free space: no mesh
   EXPECT_EQ(http_get(server.port(), "/ws"), 426);
+}
+
+TEST(Server, AnAddressThatCannotBeBoundIsAnInputError) {
+  RunningServer running("server_bind");
+  ServerOptions o;
+  o.handle_signals = false;
+  o.session.scene_file = running.dir / "clamped.yaml";
+  o.session.scenes_dir = running.dir;
+  o.host = "not-an-address";
+  EXPECT_THROW(Server{o}, InputError);
+  o.host = "127.0.0.1";
+  o.port = running.port();  // taken
+  try {
+    Server second(o);
+    FAIL() << "bound a port in use";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--port " + std::to_string(running.port())), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

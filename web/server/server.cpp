@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "mcrsim/core/error.hpp"
 #include "pacer.hpp"
 #include "static_files.hpp"
 
@@ -358,11 +359,16 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
 struct Server::Impl {
   explicit Impl(ServerOptions o)
       : options(std::move(o)), session(options.session), hub(io), acceptor(io), signals(io) {
-    const tcp::endpoint endpoint(asio::ip::make_address(options.host), options.port);
-    acceptor.open(endpoint.protocol());
-    acceptor.set_option(asio::socket_base::reuse_address(true));
-    acceptor.bind(endpoint);
-    acceptor.listen();
+    try {
+      const tcp::endpoint endpoint(asio::ip::make_address(options.host), options.port);
+      acceptor.open(endpoint.protocol());
+      acceptor.set_option(asio::socket_base::reuse_address(true));
+      acceptor.bind(endpoint);
+      acceptor.listen();
+    } catch (const boost::system::system_error& e) {
+      throw InputError("--host " + options.host + " --port " + std::to_string(options.port), "",
+                       std::string("an IP address of this machine and a free port (") + e.what() + ")");
+    }
   }
 
   void accept() {
@@ -375,6 +381,17 @@ struct Server::Impl {
 
   // The simulation thread: messages at step boundaries, steps paced to the wall clock, states at the rate.
   void simulate() {
+    try {
+      run_simulation();
+    } catch (const std::exception& e) {
+      // Nothing here is expected to throw (steps that fail stop the run inside the session); should anything,
+      // the server stops with the reason instead of terminating.
+      std::cerr << "mcrsim serve: the simulation thread stopped: " << e.what() << std::endl;
+      io.stop();
+    }
+  }
+
+  void run_simulation() {
     Pacer pacer(1.0);
     double speed = 1.0;
     const double period = 1.0 / options.state_rate;
