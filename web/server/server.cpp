@@ -49,7 +49,7 @@ class WsClient;
 // scene and mesh, and the inbox to the simulation thread.
 class Hub {
  public:
-  explicit Hub(asio::io_context& io) : io_(io) {}
+  explicit Hub(asio::io_context& io) : io_(io), repeat_timer_(io) {}
 
   struct Inbound {
     int client;
@@ -94,7 +94,25 @@ class Hub {
         s = std::move(latest_state_);
       }
       state_posted_ = false;
-      if (s) broadcast(s, true);
+      if (s) {
+        last_state_ = s;
+        last_state_at_ = std::chrono::steady_clock::now();
+        broadcast(s, true);
+      }
+    });
+  }
+  // Network thread, every `interval`: a step that takes longer than that (a hard contact state, cut into
+  // many smaller steps) delays the next state; the latest one is sent again meanwhile, so that clients
+  // still get states at the contract's rate.
+  void repeat_states(std::chrono::steady_clock::duration interval) {
+    repeat_timer_.expires_after(interval);
+    repeat_timer_.async_wait([this, interval](boost::system::error_code ec) {
+      if (ec) return;
+      if (last_state_ && std::chrono::steady_clock::now() - last_state_at_ >= interval) {
+        last_state_at_ = std::chrono::steady_clock::now();
+        broadcast(last_state_, true);
+      }
+      repeat_states(interval);
     });
   }
   void reply(int id, SharedText text) {
@@ -121,6 +139,9 @@ class Hub {
   int controller_ = 0;
   std::map<int, std::weak_ptr<WsClient>> clients_;  // by id: the order they joined
   SharedText scene_, mesh_;
+  SharedText last_state_;
+  std::chrono::steady_clock::time_point last_state_at_;
+  asio::steady_timer repeat_timer_;
   std::mutex state_mutex_;
   SharedText latest_state_;
   std::atomic<bool> state_posted_{false};
@@ -492,6 +513,7 @@ void Server::run() {
     });
   }
   s.accept();
+  s.hub.repeat_states(std::chrono::milliseconds(30));  // at least 33 states per second
   std::thread simulation([&s] { s.simulate(); });
   s.io.run();
   s.stop = true;
