@@ -91,6 +91,18 @@ const sleep = ms => new Promise(r => setTimeout(r, ms));
     await page.screenshot({ path: process.env.MCRSIM_SCREENSHOT });
     await page.keyboard.up('c');
     console.log(`screenshot: ${process.env.MCRSIM_SCREENSHOT}`);
+
+    // The report at the end: the session pauses, and a JSON and a PNG are downloaded.
+    const downloads = [];
+    page.on('download', d => downloads.push(d.suggestedFilename()));
+    await page.click('#report');
+    const report = await (await page.waitForFunction(() => window.mcrsim.report, null, { timeout: 30000 })).jsonValue();
+    await waitState(() => window.mcrsim.latest.paused === true);
+    for (let i = 0; i < 100 && downloads.length < 2; ++i) await sleep(100);
+    assert.deepEqual(downloads.sort(), ['mcrsim-report.json', 'mcrsim-report.png']);
+    assert.equal(report.scene, 'aortic_arch_medium');
+    assert.equal(report.target, 'BCA');
+    assert.ok(report.fluoroscopy_time > 0 && report.simulated_time > 0);
     assert.deepEqual(browserErrors, []);
   } finally {
     await context.close();

@@ -159,7 +159,9 @@ TEST(TrainingSession, TaskSceneReportsTheDistanceToTheTarget) {
   ASSERT_FALSE(scene["mesh"].is_null());
   ASSERT_FALSE(scene["target"].is_null());
   EXPECT_EQ(scene["target"]["name"], "BCA");
-  const std::uint32_t* counts = reinterpret_cast<const std::uint32_t*>(s.mesh()->data());
+  std::uint32_t counts[2];
+  std::memcpy(counts, s.mesh()->data(), sizeof counts);
+  EXPECT_GT(counts[1], 1000u);
   EXPECT_EQ(s.mesh()->size(), 8 + 12 * std::size_t{counts[0]} + 12 * std::size_t{counts[1]});
   const double path = scene["target"]["path_length"].get<double>();
   const double before = s.state_message({})["target_distance"].get<double>();
