@@ -30,6 +30,9 @@ set(MCRSIM_ROS_FOUND FALSE)
 if(MCRSIM_WITH_ROS)
   add_subdirectory(ros)
 endif()
+if(NOT MCRSIM_ONLY)
+  add_subdirectory(web)  # mcrsim serve: server library and page
+endif()
 add_subdirectory(apps/mcrsim)
 
 if(MCRSIM_BUILD_TESTS)

@@ -11,6 +11,7 @@ packages=(
   python3 python3-numpy python3-matplotlib
   libopenmpi-dev openmpi-bin
   python3-dev pybind11-dev python3-pytest
+  libboost-dev libboost-system-dev nodejs npm chromium
 )
 # The ROS 1 bridge (`mcrsim ros`, built when these are found) and its test against a real roscore: roscpp and
 # the message packages to build; roscore (python3-roslaunch), rosout, rospy and the Python messages for the test
