@@ -1,5 +1,5 @@
 # One test executable per subsystem, mirroring src/mcrsim/.
-foreach(sub core field rod contact anatomy scene sim analysis tracking apps sweep)
+foreach(sub core field rod contact anatomy scene sim analysis tracking apps sweep soak)
   if(MCRSIM_ONLY AND NOT sub IN_LIST MCRSIM_ONLY)
     continue()
   endif()

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <string>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/anatomy/mesh_export.hpp"
@@ -52,7 +53,7 @@ Command add_anatomy_command(CLI::App& parent) {
       ->check(CLI::IsMember(anatomy::anatomy_names()));
   sub->add_option("--out", args->out, "output directory (created if missing)");
   sub->add_option("--resolution", args->resolution, "voxel size of the polygonisation, m (default: per anatomy)")
-      ->check(CLI::Range(1e-5, 0.01));
+      ->check(finite_range(1e-5, 0.01));
   return {sub, [args] { return run_anatomy(*args); }};
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "mcrsim/analysis/comparison_plot.hpp"
 #include "mcrsim/analysis/tip_comparison.hpp"
@@ -82,14 +83,17 @@ Command add_compare_command(CLI::App& parent) {
       ->required();
   cmd->add_option("--window", args->window, "T0,T1: the experiment's time window, s")
       ->delimiter(',')
-      ->expected(2);
-  cmd->add_option("--sim-shift", args->sim_shift, "s by which the simulation lags the experiment");
-  cmd->add_option("--resample", args->resample, "bin width, s")->capture_default_str();
+      ->expected(2)
+      ->check(finite_range(-1e6, 1e6));
+  cmd->add_option("--sim-shift", args->sim_shift, "s by which the simulation lags the experiment")->check(finite_range(-1e6, 1e6));
+  cmd->add_option("--resample", args->resample, "bin width, s")->capture_default_str()->check(positive(1e6));
   cmd->add_option("--offset", args->offset, "DX,DY added to the experiment's x, y, m")
       ->delimiter(',')
-      ->expected(2);
+      ->expected(2)
+      ->check(finite_range(-1e3, 1e3));
   cmd->add_option("--waypoints", args->waypoints, "T1,T2,...: way-point times on the simulation clock, s")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(finite_range(-1e6, 1e6));
   cmd->add_flag("--json", args->json, "print the errors as JSON");
   cmd->add_option("--plot", args->plot_dir, "folder for the paired data (CSV) and the plots (PNG)");
   return {cmd, [args]() { return run_compare(*args); }};

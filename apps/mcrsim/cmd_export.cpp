@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "mcrsim/contact/mesh_io.hpp"
 #include "mcrsim/sim/vtk_export.hpp"
@@ -37,7 +38,7 @@ Command add_export_command(CLI::App& parent) {
   cmd->add_option("run_dir", options->run_dir, "Run folder (with shapes.csv)")->required();
   cmd->add_option("--out", options->out, "Output folder")->required();
   cmd->add_option("--mesh", options->mesh, "Anatomy mesh (STL or OBJ) to export beside the shapes");
-  cmd->add_option("--scale", options->scale, "Mesh unit to metres (0.001 for millimetres)")->capture_default_str();
+  cmd->add_option("--scale", options->scale, "Mesh unit to metres (0.001 for millimetres)")->capture_default_str()->check(positive(1e3));
   cmd->add_flag("--flip-normals", options->flip_normals, "Reverse the mesh's winding");
   return {cmd, [options] { return run(*options); }};
 }

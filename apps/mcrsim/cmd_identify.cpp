@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "mcrsim/analysis/identify.hpp"
 #include "mcrsim/analysis/tip_series.hpp"
@@ -158,22 +159,26 @@ Command add_identify_command(CLI::App& parent) {
                   "Parameters, comma-separated: segments[i].young_modulus, magnets[i].remanence, "
                   "magnets[*].remanence, contact.friction, damping.rayleigh_stiffness, damping.rayleigh_mass")
       ->required();
-  cmd->add_option("--start", args->start, "Start values, one per parameter (default: the scene's)")->delimiter(',');
+  cmd->add_option("--start", args->start, "Start values, one per parameter (default: the scene's)")->delimiter(',')->check(finite());
   cmd->add_option("--bounds", args->bounds, "LO:HI per parameter (default: the admissible range)")->delimiter(',');
-  cmd->add_option("--window", args->window, "T0,T1: the experiment's time window, s")->delimiter(',')->expected(2);
-  cmd->add_option("--sim-shift", args->sim_shift, "s by which the simulation lags the experiment");
-  cmd->add_option("--resample", args->resample, "bin width, s")->capture_default_str();
-  cmd->add_option("--offset", args->offset, "DX,DY added to the experiment's x, y, m")->delimiter(',')->expected(2);
+  cmd->add_option("--window", args->window, "T0,T1: the experiment's time window, s")->delimiter(',')->expected(2)->check(finite_range(-1e6, 1e6));
+  cmd->add_option("--sim-shift", args->sim_shift, "s by which the simulation lags the experiment")->check(finite_range(-1e6, 1e6));
+  cmd->add_option("--resample", args->resample, "bin width, s")->capture_default_str()->check(positive(1e6));
+  cmd->add_option("--offset", args->offset, "DX,DY added to the experiment's x, y, m")->delimiter(',')->expected(2)->check(finite_range(-1e3, 1e3));
   cmd->add_option("--position-weight", args->position_weight, "weight of the squared position error, per mm^2")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_range(0.0, 1e12));
   cmd->add_option("--angle-weight", args->angle_weight, "weight of the squared angle error, per deg^2")
-      ->capture_default_str();
-  cmd->add_option("--jobs,-j", args->jobs, "parallel simulations (0: all hardware threads)")->capture_default_str();
-  cmd->add_option("--max-iterations", args->max_iterations, "solver iterations")->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_range(0.0, 1e12));
+  cmd->add_option("--jobs,-j", args->jobs, "parallel simulations (0: all hardware threads)")->capture_default_str()->check(CLI::Range(0, 1024));
+  cmd->add_option("--max-iterations", args->max_iterations, "solver iterations")->capture_default_str()->check(CLI::Range(0, 100000));
   cmd->add_option("--stages", args->stages, "fit on 1..N growing windows, each from the last fit")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   cmd->add_option("--difference-step", args->difference_step, "finite-difference step (relative)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive(0.5));
   cmd->add_option("--out", args->out, "write the report as JSON");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress and no summary");
   return {cmd, [args]() { return run_identify(*args); }};

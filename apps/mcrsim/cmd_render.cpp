@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/scene/environment.hpp"
@@ -85,22 +86,24 @@ Command add_render_command(CLI::App& parent) {
   cmd->add_option("--scene", args->scene, "scene of the run: its environment (meshes, anatomies) is drawn in grey");
   cmd->add_option("--slice-height", args->slice_height,
                   "Z, m: height at which the walls are cut (default: the tip's height at the first step)")
-      ->expected(1);
-  cmd->add_option("--fps", args->fps, "frames per second")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--scale", args->scale, "px per m")->capture_default_str()->check(CLI::PositiveNumber);
+      ->expected(1)
+      ->check(finite_range(-1e3, 1e3));
+  cmd->add_option("--fps", args->fps, "frames per second")->capture_default_str()->check(positive());
+  cmd->add_option("--scale", args->scale, "px per m")->capture_default_str()->check(positive());
   cmd->add_option("--size", args->size, "WxH, px")->capture_default_str();
   cmd->add_option("--origin", args->origin, "U,V: pixel of the phantom origin (default: the image centre)")
       ->delimiter(',')
-      ->expected(2);
+      ->expected(2)
+      ->check(finite_range(-1e6, 1e6));
   cmd->add_option("--diameter", args->outer_diameter, "instrument outer diameter, m")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   cmd->add_option("--marker-diameter", args->marker_diameter, "marker diameter, m")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   cmd->add_option("--marker-spacing", args->marker_spacing, "distance between the marker centres, m")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   return {cmd, [args]() { return run_render(*args); }};
 }
 

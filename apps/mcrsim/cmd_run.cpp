@@ -9,6 +9,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/core/error.hpp"
@@ -115,24 +116,24 @@ Command add_run_command(CLI::App& parent) {
   CLI::App* cmd = parent.add_subcommand("run", "Simulate a scene and write tip.csv, shapes.csv and summary.json");
   cmd->add_option("scene", options->scene, "Scene file (YAML)")->required();
   cmd->add_option("--inputs", options->inputs, "Inputs CSV (t,bx,by,bz,insertion_speed); overrides the scene's");
-  cmd->add_option("--duration", options->duration, "Simulated time in seconds (default: scene, else inputs)");
+  cmd->add_option("--duration", options->duration, "Simulated time in seconds (default: scene, else inputs)")->check(positive(1e6));
   cmd->add_option("--out", options->out, "Output folder")->capture_default_str();
-  cmd->add_option("--shape-every", options->shape_every, "Record the instrument's shape every N steps");
+  cmd->add_option("--shape-every", options->shape_every, "Record the instrument's shape every N steps")->check(CLI::Range(0, 100000000));
   cmd->add_flag("--quiet,-q", options->quiet, "No progress bar or summary line");
   cmd->add_flag("--autopilot", options->autopilot,
                 "Steer along the anatomy's centerline to the task's target instead of replaying inputs; "
                 "inputs_applied.csv is then an inputs file that replays the navigation");
   cmd->add_option("--target", options->target, "Target for --autopilot (default: the scene's task.target)");
   cmd->add_option("--autopilot-speed", options->steering.insertion_speed, "Insertion speed of --autopilot, m/s")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+      ->capture_default_str()->check(finite_range(0.0, 1.0));
   cmd->add_option("--autopilot-field", options->steering.field, "Field magnitude of --autopilot, T")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+      ->capture_default_str()->check(finite_range(0.0, 1.0));
   cmd->add_option("--autopilot-lookahead", options->steering.lookahead, "Look-ahead along the path, m")
-      ->capture_default_str()->check(CLI::Range(1e-4, 1.0));
+      ->capture_default_str()->check(finite_range(1e-4, 1.0));
   cmd->add_option("--autopilot-centering", options->steering.centering, "Pull of --autopilot back to the centerline")
-      ->capture_default_str()->check(CLI::Range(0.0, 10.0));
+      ->capture_default_str()->check(finite_range(0.0, 10.0));
   cmd->add_option("--autopilot-lead", options->steering.lead, "Field lead on the tip's direction error")
-      ->capture_default_str()->check(CLI::Range(0.0, 10.0));
+      ->capture_default_str()->check(finite_range(0.0, 10.0));
   return {cmd, [options] { return run(*options); }};
 }
 

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/sim/sweep.hpp"
@@ -68,8 +69,8 @@ Command add_sweep_command(CLI::App& parent) {
       ->allow_extra_args(false)
       ->take_all();
   cmd->add_option("--inputs", options->inputs, "Inputs CSV; overrides the scene's");
-  cmd->add_option("--duration", options->duration, "Simulated time in seconds (default: scene, else inputs)");
-  cmd->add_option("--jobs,-j", options->jobs, "Designs run at once, each in its own thread")->capture_default_str();
+  cmd->add_option("--duration", options->duration, "Simulated time in seconds (default: scene, else inputs)")->check(positive(1e6));
+  cmd->add_option("--jobs,-j", options->jobs, "Designs run at once, each in its own thread")->capture_default_str()->check(CLI::Range(1, 1024));
   cmd->add_option("--out", options->out, "Output folder")->required();
   cmd->add_flag("--no-plot", options->no_plot, "Write the CSV files only");
   cmd->add_flag("--quiet,-q", options->quiet, "No progress lines or summary line");

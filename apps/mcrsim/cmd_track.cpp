@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/tracking/marker_tracker.hpp"
@@ -69,22 +70,26 @@ Command add_track_command(CLI::App& parent) {
   auto args = std::make_shared<TrackArgs>();
   cmd->add_option("VIDEO_OR_DIR", args->source, "video file, or a folder of images in name order")->required();
   cmd->add_option("--out", args->out, "tracked tip, t,x,y,ang")->required();
-  cmd->add_option("--crop", args->crop, "X,Y,W,H: search region, px")->delimiter(',')->expected(4);
+  cmd->add_option("--crop", args->crop, "X,Y,W,H: search region, px")->delimiter(',')->expected(4)->check(CLI::Range(0, 1000000));
   cmd->add_option("--green-hsv", args->green, "Hlo,Slo,Vlo,Hhi,Shi,Vhi (default 40,80,60,85,255,255)")
       ->delimiter(',')
-      ->expected(6);
+      ->expected(6)
+      ->check(finite_range(0.0, 255.0));
   cmd->add_option("--blue-hsv", args->blue, "Hlo,Slo,Vlo,Hhi,Shi,Vhi (default 100,80,60,135,255,255)")
       ->delimiter(',')
-      ->expected(6);
-  cmd->add_option("--scale", args->scale, "px per m")->capture_default_str()->check(CLI::PositiveNumber);
+      ->expected(6)
+      ->check(finite_range(0.0, 255.0));
+  cmd->add_option("--scale", args->scale, "px per m")->capture_default_str()->check(positive());
   cmd->add_option("--origin", args->origin, "U,V: full-frame pixel of the phantom origin (default 500,500)")
       ->delimiter(',')
-      ->expected(2);
+      ->expected(2)
+      ->check(finite_range(-1e6, 1e6));
   cmd->add_option("--fps", args->fps, "frame rate (default: the video's; image folders 25)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   cmd->add_option("--pair-distance", args->pair_distance, "MIN,MAX distance between the markers, m (default 0.005,0.02)")
       ->delimiter(',')
-      ->expected(2);
+      ->expected(2)
+      ->check(positive(1.0));
   return {cmd, [args]() { return run_track(*args); }};
 }
 

@@ -105,6 +105,18 @@ void RunRecorder::finish(const Simulation& sim, double wall_time, const std::str
   j["final_energy"] = {{"elastic", energy.elastic}, {"kinetic", energy.kinetic}, {"magnetic", energy.magnetic}, {"gravity", energy.gravity}};
   j["emns"] = sim.emns().describe();
   j["field_workspace_warnings"] = sim.emns().workspace_warnings();
+  // Each environment mesh as it loaded: open boundaries (vessel inlets and outlets) are reported, not rejected.
+  j["environment"] = nlohmann::json::array();
+  for (const EnvironmentMeshReport& e : sim.environment_report()) {
+    j["environment"].push_back({{"source", e.source},
+                                {"triangles", e.mesh.triangles},
+                                {"closed", e.mesh.closed()},
+                                {"boundary_edges", e.mesh.boundary_edges},
+                                {"open_boundaries", e.mesh.boundary_loops},
+                                {"non_manifold_edges", e.mesh.non_manifold_edges},
+                                {"inconsistent_edges", e.mesh.inconsistent_edges},
+                                {"degenerate_triangles", e.mesh.degenerate_triangles}});
+  }
   std::ofstream out = open(directory_ / "summary.json");
   out << j.dump(2) << "\n";
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mcrsim/core/error.hpp"
+#include "mcrsim/sim/diagnosis.hpp"
 #include "mcrsim/sim/recorder.hpp"
 #include "mcrsim/sim/simulation.hpp"
 
@@ -47,7 +48,7 @@ RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double dura
       if (progress) progress(sim.time(), duration, sim.totals().steps, wall());
     }
   } catch (const SimulationError& e) {
-    result.error = e.what();
+    result.error = e.what() + stop_diagnosis(sim);
   }
   result.wall_time = wall();
   recorder.finish(sim, result.wall_time, result.error);

@@ -12,6 +12,7 @@
 #include "mcrsim/core/so3.hpp"
 #include "mcrsim/rod/forces/magnetic_dipole.hpp"
 #include "mcrsim/scene/environment.hpp"
+#include "mcrsim/scene/environment_check.hpp"
 
 namespace mcrsim {
 
@@ -26,7 +27,8 @@ constexpr double kUnresolvedPenetration = 0.2;  // of the radius, met by the las
 constexpr int kCalmStepsBeforeCoarser = 3;
 
 std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& rod,
-                                               const std::optional<anatomy::Anatomy>& generated) {
+                                               const std::optional<anatomy::Anatomy>& generated,
+                                               std::vector<EnvironmentMeshReport>& reports) {
   if (scene.environment.empty()) return nullptr;
   RodContactSettings settings;
   settings.friction = scene.contact.friction;
@@ -43,8 +45,12 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
     settings.port = scene.instrument.base.position;
     settings.port_axis = scene.instrument.base.orientation * Eigen::Vector3d::UnitX();
   }
-  return std::make_unique<RodContactSolver>(CollisionMesh(environment_mesh(scene, generated ? &*generated : nullptr)),
-                                            settings);
+  // The meshes are checked against the entry as they load (scale, pose, flip_normals: see environment_check.hpp).
+  CheckedEnvironment environment = checked_environment_mesh(scene, scene.instrument.base,
+                                                            scene.instrument.insertion.value_or(rod.total_length()), radius,
+                                                            generated ? &*generated : nullptr);
+  reports = std::move(environment.reports);
+  return std::make_unique<RodContactSolver>(CollisionMesh(std::move(environment.mesh)), settings);
 }
 }  // namespace
 
@@ -75,7 +81,7 @@ Simulation::Simulation(const Scene& scene, InputSchedule inputs, const anatomy::
   line.position -= (total - inserted_) * (line.orientation * Eigen::Vector3d::UnitX());
   state_ = straight_state(rod_, line);
   stepper_ = std::make_unique<BackwardEulerStepper>(rod_, scene.solver);
-  contact_ = make_contact(scene_, rod_, generated);
+  contact_ = make_contact(scene_, rod_, generated, environment_);
   prescribe_outside_nodes();
   previous_tip_ = state_.position.back();
   command_ = inputs_.at(0.0);

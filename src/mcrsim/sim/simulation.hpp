@@ -10,6 +10,7 @@
 #include "mcrsim/rod/backward_euler.hpp"
 #include "mcrsim/rod/instrument.hpp"
 #include "mcrsim/rod/rod_state.hpp"
+#include "mcrsim/scene/environment_check.hpp"
 #include "mcrsim/scene/scene.hpp"
 #include "mcrsim/sim/inputs.hpp"
 
@@ -56,6 +57,10 @@ class Simulation {
   double inserted_length() const { return inserted_; }
   double advancer_force() const { return advancer_force_; }
   const std::vector<RodContact>& contacts() const { return contacts_; }
+  // What was found in each environment mesh as it loaded (open boundaries, the entry's side).
+  const std::vector<EnvironmentMeshReport>& environment_report() const { return environment_; }
+  // The contact model's walls (null without an environment).
+  const CollisionMesh* walls() const { return contact_ ? &contact_->mesh() : nullptr; }
 
   // Task: the target region of the scene's anatomy, and when the tip first entered it (negative: not yet).
   bool has_target() const { return target_.has_value(); }
@@ -81,6 +86,7 @@ class Simulation {
   double inserted_ = 0.0;
   double advancer_force_ = 0.0;
   std::vector<RodContact> contacts_;
+  std::vector<EnvironmentMeshReport> environment_;
   SimulationTotals totals_;
   std::optional<anatomy::Target> target_;
   double first_reached_ = -1.0;
