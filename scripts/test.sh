@@ -17,3 +17,9 @@ cmake -S . -B "$dir" -G Ninja -DMCRSIM_WERROR=ON "${flags[@]}"
 cmake --build "$dir" -j2
 # One test at a time: several tests write fixture files under the system temp folder.
 ctest --test-dir "$dir" --output-on-failure
+
+# Soak, CI size (MCRSIM_SOAK=1): 300 randomised 2 s episodes over every shipped scene and two random vessels,
+# every step checked; exit status 3 and the reproducers in $dir/soak-ci/ when any episode fails.
+if [ "${MCRSIM_SOAK:-0}" = 1 ]; then
+  "$dir/apps/mcrsim/mcrsim" soak --episodes 300 --duration 2 --seed 1 --jobs 2 --random-vessels 2 --out "$dir/soak-ci"
+fi

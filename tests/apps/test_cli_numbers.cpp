@@ -41,7 +41,7 @@ struct BadNumber {
 
 const std::vector<BadNumber>& bad_numbers() {
   static const std::vector<BadNumber> cases{
-      {"run scene.yaml", "--duration", {"nan", "inf"}},
+      {"run scene.yaml", "--duration", {"nan", "-1"}},
       {"run scene.yaml", "--shape-every", {"nan", "-1"}},
       {"run scene.yaml", "--autopilot-speed", {"nan", "inf"}},
       {"run scene.yaml", "--autopilot-field", {"nan", "-1"}},
@@ -53,7 +53,7 @@ const std::vector<BadNumber>& bad_numbers() {
       {"bench", "--steps", {"0", "-5"}},
       {"bench", "--repeats", {"0", "nan"}},
       {"soak", "--episodes", {"-1", "nan"}},
-      {"soak", "--duration", {"nan", "inf"}},
+      {"soak", "--duration", {"inf", "0"}},
       {"soak", "--budget", {"nan", "0"}},
       {"soak", "--jobs", {"-1", "nan"}},
       {"soak", "--random-vessels", {"-1"}},

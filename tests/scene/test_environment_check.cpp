@@ -19,11 +19,12 @@ namespace {
 namespace fs = std::filesystem;
 
 // A 50 mm rod of 1 mm outer diameter, 10 mm inserted from `entry` heading +x, in the mesh file `mesh`.
-Scene scene_with(const fs::path& mesh, const std::string& placement, const std::string& entry) {
+Scene scene_with(const fs::path& mesh, const std::string& placement, const std::string& entry,
+                 const std::string& insertion = "0.01") {
   const fs::path file = test::temp_file("environment_check_scene.yaml");
   std::ofstream(file) << "instrument:\n"
                          "  base: {position: " << entry << ", orientation: [0, 0, 0, 1]}\n"
-                         "  insertion: 0.01\n"
+                         "  insertion: " << insertion << "\n"
                          "  segments:\n"
                          "    - {length: 0.05, outer_diameter: 1.0e-3, inner_diameter: 0, young_modulus: 1e8, elements: 10}\n"
                          "environment:\n"
@@ -59,7 +60,8 @@ TEST(EnvironmentCheck, NormalsOutOfTheLumenNameFlipNormals) {
   EXPECT_EQ(rejected_key(scene_with(box_file("outward", 1.0, false), "", "[-0.03, 0, 0]")), "environment[0].flip_normals");
   EXPECT_EQ(rejected_key(scene_with(box_file("inward", 1.0, true), ", flip_normals: true", "[-0.03, 0, 0]")),
             "environment[0].flip_normals");
-  // An open tube (no caps) whose normals point out of its lumen: the parity of the rays through its side wall.
+  // An open tube (no caps) whose normals point out of its lumen: its winding number
+  // inside is near 1 although both ends are open.
   const fs::path tube = test::temp_file("tube.stl");
   test::write_binary_stl(tube, test::make_tube(0.005, 0.1, 24, 20));
   const std::string inside = "[0, 0, 0.05]";
@@ -107,7 +109,8 @@ class SharedAorta : public ::testing::Test {
     if (!fs::exists(mesh_)) GTEST_SKIP() << "needs " << mesh_ << " (../shared is absent)";
   }
   std::string key(const std::string& placement) {
-    Scene s = scene_with(mesh_, placement, "[-0.075, -0.001, -0.020]");
+    // 2 cm inserted at the start, as in the contact tests' runs in this mesh: the entry itself is at its open inlet.
+    Scene s = scene_with(mesh_, placement, "[-0.075, -0.001, -0.020]", "0.02");
     s.instrument.base.orientation = Eigen::Quaterniond(0.9238795325112867, 0, -0.3826834323650898, 0);
     return rejected_key(s);
   }

@@ -72,4 +72,32 @@ TEST(SoakCli, BadSettingsNameTheFlag) {
   EXPECT_NE(missing.err.find("--scenes"), std::string::npos) << missing.err;
 }
 
+// The shared aorta (millimetres, normals outward as stored) as a user loads it: each missing key is exit status 2
+// naming it, before anything is written.
+TEST(MeshChecksCli, SharedAortaWithoutScaleOrFlipNormals) {
+  const fs::path mesh = fs::path(MCRSIM_SHARED_DIR) / "data/meshes/J2-Naviworks.stl";
+  if (!fs::exists(mesh)) GTEST_SKIP() << "needs " << mesh << " (../shared is absent)";
+  const fs::path dir = mcrsim::test::fresh_folder("soak_cli/j2");
+  const auto run_with = [&](const std::string& placement) {
+    std::ofstream(dir / "scene.yaml") << "instrument:\n  preset: aa_medium\n"
+                                         "  base: {position: [-0.075, -0.001, -0.020], orientation: [0, -0.3826834323650898, 0, 0.9238795325112867]}\n"
+                                         "  insertion: 0.02\nenvironment:\n  - {mesh: " << mesh.string() << placement << "}\n";
+    fs::remove_all(dir / "out");
+    return run("run scene.yaml --duration 0.1 --out out --quiet", dir);
+  };
+  const Result no_flip = run_with(", scale: 0.001");
+  EXPECT_EQ(no_flip.status, 2) << no_flip.err;
+  EXPECT_NE(no_flip.err.find("environment[0].flip_normals"), std::string::npos) << no_flip.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  const Result no_scale = run_with(", flip_normals: true");
+  EXPECT_EQ(no_scale.status, 2) << no_scale.err;
+  EXPECT_NE(no_scale.err.find("environment[0].scale"), std::string::npos) << no_scale.err;
+  const Result good = run_with(", scale: 0.001, flip_normals: true");
+  ASSERT_EQ(good.status, 0) << good.err;
+  const nlohmann::json summary = read_json(dir / "out/summary.json");
+  ASSERT_EQ(summary["environment"].size(), 1u);
+  EXPECT_FALSE(summary["environment"][0]["closed"].get<bool>());
+  EXPECT_GT(summary["environment"][0]["open_boundaries"].get<long>(), 0);
+}
+
 }  // namespace

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 
 #include "mcrsim/contact/collision_mesh.hpp"
@@ -29,32 +30,18 @@ std::string point_text(const Eigen::Vector3d& p) {
   return s.str();
 }
 
-// Moeller-Trumbore: whether the ray p + t d (t > 0) crosses the triangle.
-bool crosses(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-             const Eigen::Vector3d& c) {
-  const Eigen::Vector3d e1 = b - a, e2 = c - a;
-  const Eigen::Vector3d h = d.cross(e2);
-  const double det = e1.dot(h);
-  if (std::abs(det) < 1e-300) return false;
-  const double inv = 1.0 / det;
-  const Eigen::Vector3d s = p - a;
-  const double u = inv * s.dot(h);
-  if (u < 0.0 || u > 1.0) return false;
-  const Eigen::Vector3d q = s.cross(e1);
-  const double v = inv * d.dot(q);
-  if (v < 0.0 || u + v > 1.0) return false;
-  return inv * e2.dot(q) > 0.0;
-}
-
-// Points of the instrument at t = 0 near the entry: the entry and up to four diameters ahead of it on the
-// insertion line, within the inserted length.
+// Points of the instrument at t = 0 from the entry on: the entry, up to four diameters ahead of it, and the
+// inserted straight line (up to 5 cm) in quarters. All of them start in the free space.
 std::vector<Eigen::Vector3d> entry_probes(const Pose& entry, double inserted, double radius) {
   const Eigen::Vector3d axis = entry.orientation * Eigen::Vector3d::UnitX();
   std::vector<Eigen::Vector3d> probes{entry.position};
   for (int k = 1; k <= 4; ++k) {
     const double s = 2.0 * radius * k;
-    if (s > inserted) break;
-    probes.push_back(entry.position + s * axis);
+    if (s <= inserted) probes.push_back(entry.position + s * axis);
+  }
+  const double line = std::min(inserted, 0.05);
+  if (line > 8.0 * radius) {
+    for (int k = 1; k <= 4; ++k) probes.push_back(entry.position + 0.25 * k * line * axis);
   }
   return probes;
 }
@@ -89,53 +76,52 @@ void check_side(const Scene& scene, std::size_t index, const TriangleMesh& mesh,
   const CollisionMesh walls(mesh);
   int free = 0, behind = 0;
   Eigen::Vector3d deepest = entry.position;
-  double deepest_distance = 0.0;
+  double deepest_distance = 0.0, enclosed = 0.0;
   const std::vector<Eigen::Vector3d> probes = entry_probes(entry, inserted, radius);
-  for (const Eigen::Vector3d& p : probes) {
-    const ClosestPoint c = walls.closest_point(p);
-    if (&p == &probes.front()) report.entry_signed_distance = c.signed_distance;
+  for (std::size_t k = 0; k < probes.size(); ++k) {
+    const ClosestPoint c = walls.closest_point(probes[k]);
+    if (k == 0) report.entry_signed_distance = c.signed_distance;
     if (c.signed_distance > radius) ++free;
     if (c.signed_distance < -radius) {
       ++behind;
       if (c.signed_distance < deepest_distance) {
         deepest_distance = c.signed_distance;
-        deepest = p;
+        deepest = probes[k];
       }
+      // |winding number| near 1: enclosed by the surface; near 0: outside it. An open end (an entry in a vessel's
+      // inlet) lowers it near the entry, so the largest along the inserted line decides.
+      enclosed = std::max(enclosed, std::abs(winding_number(mesh, probes[k])));
     }
   }
   if (behind == 0 || behind < free) return;
-  if (inside_by_parity(mesh, deepest)) {
+  if (enclosed > 0.5) {
     throw InputError(file, key + ".flip_normals",
-                     std::string(env.flip_normals ? "false" : "true") + ": the entry " + point_text(deepest) +
-                         " lies inside the closed surface of " + env.mesh.filename().string() +
+                     std::string(env.flip_normals ? "false" : "true") + ": the instrument's start at " + point_text(deepest) +
+                         " lies inside the surface of " + env.mesh.filename().string() +
                          ", whose normals point away from it; normals must point into the free space (the lumen)");
   }
   throw InputError(file, "instrument.base",
                    "an entry pose in the free space: the entry " + point_text(deepest) + " lies " + metres(-deepest_distance) +
                        " behind the walls of " + env.mesh.filename().string() +
-                       ", outside its closed surface (check the entry pose, " + key + ".pose, or, for an obstacle whose "
-                       "free space is outside it, " + key + ".flip_normals)");
+                       ", outside its surface (check the entry pose and " + key + ".pose; or " + key +
+                       ".flip_normals, for an obstacle whose free space is outside it or an entry in an open inlet)");
 }
 
 }  // namespace
 
-bool inside_by_parity(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
-  // Irrational-looking directions, so that a ray through an edge or a vertex is unlikely.
-  const Eigen::Vector3d directions[3] = {Eigen::Vector3d(0.5773, 0.5774, 0.5775).normalized(),
-                                         Eigen::Vector3d(-0.7071, 0.0123, 0.7072).normalized(),
-                                         Eigen::Vector3d(0.1234, -0.9876, -0.0987).normalized()};
-  int inside = 0;
-  for (const Eigen::Vector3d& d : directions) {
-    int crossings = 0;
-    for (const Eigen::Vector3i& t : mesh.triangles) {
-      if (crosses(p, d, mesh.vertices[static_cast<std::size_t>(t[0])], mesh.vertices[static_cast<std::size_t>(t[1])],
-                  mesh.vertices[static_cast<std::size_t>(t[2])])) {
-        ++crossings;
-      }
-    }
-    inside += crossings % 2;
+double winding_number(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
+  // The solid angle of each triangle seen from p (Van Oosterom and Strackee 1983), summed over 4 pi.
+  double sum = 0.0;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.vertices[static_cast<std::size_t>(t[0])] - p;
+    const Eigen::Vector3d b = mesh.vertices[static_cast<std::size_t>(t[1])] - p;
+    const Eigen::Vector3d c = mesh.vertices[static_cast<std::size_t>(t[2])] - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double numerator = a.dot(b.cross(c));
+    const double denominator = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+    sum += 2.0 * std::atan2(numerator, denominator);
   }
-  return inside >= 2;
+  return sum / (4.0 * std::numbers::pi);
 }
 
 CheckedEnvironment checked_environment_mesh(const Scene& scene, const Pose& entry, double inserted, double radius,

@@ -5,9 +5,10 @@
 //   - pose: an entry far outside the environment's bounding box is an error naming instrument.base (or the
 //     mesh's pose);
 //   - flip_normals: the entry and the first millimetres of the insertion line must lie on the free-space side
-//     of every mesh (positive signed distance). Where they lie behind a mesh's walls, a ray-parity test (blind
-//     to the winding) tells why: inside the mesh's closed surface, its normals point out of the lumen, an
-//     error naming environment[i].flip_normals; outside it, the entry is in the wall, an error naming the pose.
+//     of every mesh (positive signed distance). Where they lie behind a mesh's walls, the winding number's
+//     magnitude (blind to the winding) tells why: enclosed by the mesh's surface, its normals point out of the
+//     lumen, an error naming environment[i].flip_normals; outside it, the entry is in the wall, an error naming
+//     the pose.
 // The open boundaries of every mesh (vessel inlets and outlets) are reported, not rejected.
 #include <string>
 #include <vector>
@@ -36,8 +37,9 @@ struct CheckedEnvironment {
 CheckedEnvironment checked_environment_mesh(const Scene& scene, const Pose& entry, double inserted_length,
                                             double outer_radius, const anatomy::Anatomy* generated = nullptr);
 
-// Whether p lies inside the closed surface `mesh` by the parity of ray crossings (three rays, majority), which
-// does not depend on the triangles' winding.
-bool inside_by_parity(const TriangleMesh& mesh, const Eigen::Vector3d& p);
+// The generalised winding number of `mesh` about p: +-1 inside a closed surface (+1 when its normals point
+// outward, -1 when they point inward, towards p), 0 outside it; an open surface gives values in between, near
+// +-1 inside a vessel whose open ends are small. Its magnitude does not depend on the triangles' winding.
+double winding_number(const TriangleMesh& mesh, const Eigen::Vector3d& p);
 
 }  // namespace mcrsim
