@@ -8,6 +8,7 @@
 #include <string>
 #include <tuple>
 
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "mcrsim/cluster/task_farm.hpp"
 #include "mcrsim/core/error.hpp"
@@ -90,9 +91,11 @@ Command add_sweep_command(CLI::App& parent) {
       ->allow_extra_args(false)
       ->take_all();
   cmd->add_option("--inputs", options->inputs, "Inputs CSV; overrides the scene's");
-  cmd->add_option("--duration", options->duration, "Simulated time in seconds (default: scene, else inputs)");
+  cmd->add_option("--duration", options->duration, "Simulated time in seconds (default: scene, else inputs)")
+      ->check(positive(1e6));
   cmd->add_option("--jobs,-j", options->jobs, "Designs run at once, each in its own thread (per MPI rank)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
   cmd->add_option("--shard", options->shard,
                   "K/N: run only the K-th of N shares of the designs (job arrays); writes sweep-shard-K-of-N.csv "
                   "for `mcrsim sweep-merge`");
