@@ -1,1 +1,2 @@
-mcrsim_add_test(test_sim SOURCES test_inputs.cpp test_contact_physics.cpp test_contact_scenarios.cpp test_shipped_scenarios.cpp DEPS mcrsim_sim)
+mcrsim_add_test(test_sim SOURCES test_inputs.cpp test_contact_physics.cpp test_contact_scenarios.cpp test_shipped_scenarios.cpp
+  test_contact_closed_forms.cpp test_contact_records.cpp DEPS mcrsim_sim)

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "mcrsim/contact/contact_jacobian.hpp"
 #include "mcrsim/contact/friction_solver.hpp"
@@ -16,29 +17,54 @@ using Eigen::Vector3d;
 namespace {
 constexpr double kIndefiniteTolerance = 1e-3;  // negative pivot of the Delassus matrix, relative to the largest
 constexpr double kCrossingTolerance = 0.75;    // of the radius: how far behind a face's plane a step may start
+constexpr double kRegularisation = 1e-6;       // each contact's added compliance, relative to its own
 }  // namespace
 
 RodContactSolver::RodContactSolver(CollisionMesh mesh, RodContactSettings settings)
     : mesh_(std::move(mesh)), settings_(settings) {}
 
 Eigen::VectorXd RodContactSolver::warm_start(const Rod& rod, const RodState& state,
-                                             const std::vector<const ContactCandidate*>& kept) const {
-  Eigen::VectorXd impulse = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * kept.size()));
-  for (std::size_t c = 0; c < kept.size(); ++c) {
-    const ContactCandidate& cand = *kept[c];
-    const auto a = static_cast<std::size_t>(cand.segment);
-    const Vector3d axis = state.position[a + 1] - state.position[a];
+                                             const std::vector<Constraint>& constraints,
+                                             const std::vector<RodContact>& from) const {
+  Eigen::VectorXd impulse = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * constraints.size()));
+  for (std::size_t c = 0; c < constraints.size(); ++c) {
+    const RodContact& here = constraints[c].record;
+    const auto a = static_cast<std::size_t>(here.segment);
+    const double length = (state.position[a + 1] - state.position[a]).norm();
     const double reach = std::max(2.0 * settings_.sample_spacing, 2.0 * rod.elements[a].outer_radius);
-    const RodContact* best = nullptr;  // the nearest remembered contact that is this one
-    for (const RodContact& p : previous_) {
-      if (same_contact(p, cand, axis.norm(), reach) &&
-          (best == nullptr || std::abs(p.parameter - cand.parameter) < std::abs(best->parameter - cand.parameter))) {
+    const RodContact* best = nullptr;  // the nearest contact of `from` that is this one
+    for (const RodContact& p : from) {
+      if (same_contact(p, here, length, reach) &&
+          (best == nullptr || std::abs(p.parameter - here.parameter) < std::abs(best->parameter - here.parameter))) {
         best = &p;
       }
     }
-    if (best != nullptr) impulse.segment<3>(static_cast<Eigen::Index>(3 * c)) = contact_frame(cand.normal, axis) * best->force;
+    if (best != nullptr) impulse.segment<3>(static_cast<Eigen::Index>(3 * c)) = constraints[c].frame * best->force;
   }
   return impulse;
+}
+
+void RodContactSolver::measure_gaps(const Rod& rod, const RodState& state, std::vector<RodContact>& contacts) const {
+  for (RodContact& c : contacts) {
+    const auto a = static_cast<std::size_t>(c.segment);
+    const Vector3d axis_point = state.position[a] + c.parameter * (state.position[a + 1] - state.position[a]);
+    c.end_gap = (axis_point - c.point).dot(c.normal) - rod.elements[a].outer_radius - settings_.distance;
+  }
+}
+
+std::string RodContactSolver::describe_conditioning() const {
+  if (constraints_ < 2) return {};
+  char text[400];
+  const auto& a = dependent_a_;
+  const auto& b = dependent_b_;
+  std::snprintf(text, sizeof text,
+                "%d contacts; the most nearly dependent are on elements %d and %d, at wall points (%.4g, %.4g, %.4g) "
+                "and (%.4g, %.4g, %.4g) m with normals (%.3f, %.3f, %.3f) and (%.3f, %.3f, %.3f), normal "
+                "constraints correlated %.9f",
+                constraints_, a.segment, b.segment, a.point.x(), a.point.y(), a.point.z(), b.point.x(), b.point.y(),
+                b.point.z(), a.normal.x(), a.normal.y(), a.normal.z(), b.normal.x(), b.normal.y(), b.normal.z(),
+                dependence_);
+  return text;
 }
 
 std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState& start, RodState& state,
@@ -119,53 +145,73 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
       i = j;
     }
   }
-  std::vector<RodContact> contacts;
   indefinite_ = false;
-  if (kept.empty()) return contacts;
+  deepest_ = 0.0;
+  deepest_relative_ = 0.0;
+  if (first_pass) {
+    acting_.clear();
+    correction_.assign(static_cast<std::size_t>(n), Vector6d::Zero());
+  }
+  if (kept.empty() && acting_.empty()) return {};
 
-  // 2. Contact frames, Jacobians (the rod surface point facing the wall) and the Delassus matrix.
-  const std::size_t k = kept.size();
-  std::vector<ContactJacobian> jacobians(k);
-  Eigen::VectorXd free_motion(static_cast<Eigen::Index>(3 * k));
-  std::vector<double> friction(k, settings_.friction);
+  // 2. The step's contacts: those found now, and those of the earlier passes none of them continues. Each gap and
+  // slide is taken back to the free motion through the correction so far (linearly, by its Jacobian), so that
+  // the solve finds the step's total forces and the correction they make from the free motion.
   // Generalised displacement of each node over the step: (dx world, body rotation vector).
   std::vector<Vector6d> moved(static_cast<std::size_t>(n));
   for (std::size_t i = 0; i < moved.size(); ++i) {
     moved[i].head<3>() = state.position[i] - start.position[i];
     moved[i].tail<3>() = so3::log(start.orientation[i].conjugate() * state.orientation[i]);
   }
-  for (std::size_t c = 0; c < k; ++c) {
-    const ContactCandidate& cand = *kept[c];
-    const auto a = static_cast<std::size_t>(cand.segment);
-    const Matrix3d frame = contact_frame(cand.normal, state.position[a + 1] - state.position[a]);
-    jacobians[c] = contact_jacobian(cand, frame, rod.elements[a].outer_radius, state.orientation[a],
-                                    state.orientation[a + 1]);
-    const Vector3d slide = jacobians[c].block_a * moved[a] + jacobians[c].block_b * moved[a + 1];
-    const auto row = static_cast<Eigen::Index>(3 * c);
-    free_motion[row] = cand.gap - settings_.distance;
-    free_motion[row + 1] = slide[1];
-    free_motion[row + 2] = slide[2];
+  std::vector<Constraint> constraints;
+  constraints.reserve(kept.size() + acting_.size());
+  for (const ContactCandidate* cand : kept) {
+    const auto a = static_cast<std::size_t>(cand->segment);
+    Constraint c;
+    c.frame = contact_frame(cand->normal, state.position[a + 1] - state.position[a]);
+    c.jacobian = contact_jacobian(*cand, c.frame, rod.elements[a].outer_radius, state.orientation[a], state.orientation[a + 1]);
+    const Vector3d slide = c.jacobian.block_a * moved[a] + c.jacobian.block_b * moved[a + 1];
+    const Vector3d back = c.jacobian.block_a * correction_[a] + c.jacobian.block_b * correction_[a + 1];
+    c.free_motion = Vector3d(cand->gap - settings_.distance, slide[1], slide[2]) - back;
+    c.record.segment = cand->segment;
+    c.record.parameter = cand->parameter;
+    c.record.point = cand->wall_point;
+    c.record.normal = cand->normal;
+    c.record.gap = cand->gap;
+    constraints.push_back(c);
   }
+  const std::size_t found = constraints.size();
+  // The earlier contacts stay, each at its own point with its own gap and slide at the free motion: a contact
+  // found again after the correction moved the rod along the wall is a second point of support, not a
+  // replacement (moving the whole force to the new point turns the element into the wall beside it).
+  for (const Constraint& earlier : acting_) constraints.push_back(earlier);
+
+  // 3. The Delassus matrix W = H A^-1 H^T.
+  const std::size_t k = constraints.size();
   std::vector<Vector6d> rhs(static_cast<std::size_t>(n));
   auto spread = [&](std::size_t c, const Vector3d& lambda) {  // H_c^T lambda into the node wrenches
-    const auto a = static_cast<std::size_t>(jacobians[c].node_a);
-    const auto b = static_cast<std::size_t>(jacobians[c].node_b);
-    if (!prescribed[a]) rhs[a] += jacobians[c].block_a.transpose() * lambda;
-    if (!prescribed[b]) rhs[b] += jacobians[c].block_b.transpose() * lambda;
+    const ContactJacobian& j = constraints[c].jacobian;
+    const auto a = static_cast<std::size_t>(j.node_a);
+    const auto b = static_cast<std::size_t>(j.node_b);
+    if (!prescribed[a]) rhs[a] += j.block_a.transpose() * lambda;
+    if (!prescribed[b]) rhs[b] += j.block_b.transpose() * lambda;
   };
+  Eigen::VectorXd free_motion(static_cast<Eigen::Index>(3 * k));
+  for (std::size_t c = 0; c < k; ++c) free_motion.segment<3>(static_cast<Eigen::Index>(3 * c)) = constraints[c].free_motion;
   Eigen::MatrixXd delassus(static_cast<Eigen::Index>(3 * k), static_cast<Eigen::Index>(3 * k));
   // The responses are read at the contacts' nodes only, from the first contact's element on: each solve sweeps
   // from its own contact forward and back to there.
-  int needed = jacobians[0].node_a;
-  for (const ContactJacobian& j : jacobians) needed = std::min(needed, j.node_a);
+  int needed = constraints[0].jacobian.node_a;
+  for (const Constraint& c : constraints) needed = std::min(needed, c.jacobian.node_a);
   for (std::size_t c = 0; c < k; ++c) {
     for (int j = 0; j < 3; ++j) {
       for (std::size_t i = static_cast<std::size_t>(needed); i < rhs.size(); ++i) rhs[i].setZero();
       spread(c, Vector3d::Unit(j));
-      matrix.solve_from(rhs, needed, jacobians[c].node_a);  // displacement per unit contact force
+      matrix.solve_from(rhs, needed, constraints[c].jacobian.node_a);  // displacement per unit contact force
       for (std::size_t d = 0; d < k; ++d) {
-        const Vector3d response = jacobians[d].block_a * rhs[static_cast<std::size_t>(jacobians[d].node_a)] +
-                                  jacobians[d].block_b * rhs[static_cast<std::size_t>(jacobians[d].node_b)];
+        const ContactJacobian& jd = constraints[d].jacobian;
+        const Vector3d response = jd.block_a * rhs[static_cast<std::size_t>(jd.node_a)] +
+                                  jd.block_b * rhs[static_cast<std::size_t>(jd.node_b)];
         delassus.block<3, 1>(static_cast<Eigen::Index>(3 * d), static_cast<Eigen::Index>(3 * c + j)) = response;
       }
     }
@@ -180,10 +226,24 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     const auto i = static_cast<Eigen::Index>(3 * c);
     if (delassus(i, i) > 1e-12 * largest) active.insert(active.end(), {i, i + 1, i + 2});
   }
-  const Eigen::MatrixXd w = delassus(active, active);
+  Eigen::MatrixXd w = delassus(active, active);
   const Eigen::VectorXd b = free_motion(active);
-  std::vector<double> mu;
-  for (std::size_t a = 0; a < active.size(); a += 3) mu.push_back(friction[static_cast<std::size_t>(active[a] / 3)]);
+  std::vector<double> mu(active.size() / 3, settings_.friction);
+
+  // The most nearly dependent pair of normal constraints, for the messages of a step that cannot be solved.
+  constraints_ = static_cast<int>(active.size() / 3);
+  dependence_ = 0.0;
+  for (std::size_t p = 0; p < active.size(); p += 3) {
+    for (std::size_t q = p + 3; q < active.size(); q += 3) {
+      const auto i = static_cast<Eigen::Index>(p), j = static_cast<Eigen::Index>(q);
+      const double correlation = std::abs(w(i, j)) / std::sqrt(w(i, i) * w(j, j));
+      if (correlation > dependence_) {
+        dependence_ = correlation;
+        dependent_a_ = constraints[static_cast<std::size_t>(active[p] / 3)].record;
+        dependent_b_ = constraints[static_cast<std::size_t>(active[q] / 3)].record;
+      }
+    }
+  }
 
   // An unstable free motion (a tip magnet turned against the field while pressed on a wall, a buckling
   // shaft) has an indefinite Newton matrix: the contact problem has no meaningful solution at this step size.
@@ -192,45 +252,60 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     const double scale = inertia.vectorD().cwiseAbs().maxCoeff();
     indefinite_ = inertia.vectorD().minCoeff() < -kIndefiniteTolerance * scale;
   }
+  // Dependent contacts (two on one element facing nearly the same way, a tip wedged between two walls, a corner)
+  // make W singular: their forces are not unique, and along the dependent direction a near-singular W turns
+  // round-off into forces without bound. Each contact gets a compliance of a small fraction of its own
+  // (a gap error of that fraction of the correction), which bounds the forces and picks the least-norm split.
+  for (Eigen::Index i = 0; i < w.rows(); ++i) w(i, i) += kRegularisation * w(i - i % 3, i - i % 3);
 
-  // 3. Coulomb friction on gaps and step displacements.
+  // 4. Coulomb friction on gaps and step displacements.
   FrictionSolverOptions solver;
   solver.tolerance = 1e-9;
   solver.max_iterations = 5000;
-  FrictionSolution solution;
-  solution.impulse = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * k));
-  // Warm start: the last accepted step's force on the same contact.
+  Eigen::VectorXd impulse = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * k));
+  // Warm start: the last accepted step's force on the same contact, or this step's earlier pass.
   Eigen::VectorXd start_impulse;
-  if (first_pass && !previous_.empty()) start_impulse = warm_start(rod, state, kept)(active);
+  std::vector<RodContact> earlier;
+  for (const Constraint& c : acting_) earlier.push_back(c.record);
+  const std::vector<RodContact>& guess = first_pass ? previous_ : earlier;
+  if (!guess.empty() && !active.empty()) start_impulse = warm_start(rod, state, constraints, guess)(active);
   if (!active.empty()) {
     const FrictionSolution reduced = solve_coulomb_friction(w, b, mu, start_impulse, solver);
-    solution.impulse(active) = reduced.impulse;
+    impulse(active) = reduced.impulse;
   }
 
-  // 4. Correction dq = A^-1 H^T lambda.
+  // 5. The step's correction A^-1 H^T lambda; the state moves by its change since the last pass. The forces are
+  // put exactly into their cones (the active-set solve meets the cone to its tolerance only): they are the forces
+  // whose correction the state then carries, to the solver's tolerance.
+  std::vector<Constraint> acting;
   for (auto& r : rhs) r.setZero();
   for (std::size_t c = 0; c < k; ++c) {
-    const Vector3d lambda = solution.impulse.segment<3>(static_cast<Eigen::Index>(3 * c));
+    const auto o = static_cast<Eigen::Index>(3 * c);
+    const Vector3d lambda = project_onto_friction_cone(impulse.segment<3>(o), settings_.friction);
+    if (!(lambda[0] > 0.0)) continue;
     spread(c, lambda);
-    const auto a = static_cast<std::size_t>(kept[c]->segment);
-    const Vector3d force = contact_frame(kept[c]->normal, state.position[a + 1] - state.position[a]).transpose() * lambda;
-    RodContact out;
-    out.segment = kept[c]->segment;
-    out.parameter = kept[c]->parameter;
-    out.point = kept[c]->wall_point;
-    out.normal = kept[c]->normal;
-    out.force = force;
-    out.normal_force = solution.impulse[static_cast<Eigen::Index>(3 * c)];
-    out.gap = kept[c]->gap;
-    if (out.normal_force > 0.0) contacts.push_back(out);
+    Constraint& out = acting.emplace_back(constraints[c]);
+    out.record.force = out.frame.transpose() * lambda;
+    out.record.normal_force = lambda[0];
+    if (c < found) {  // a pressed contact found now: how deep the state this pass corrected was in the wall
+      const double radius = rod.elements[static_cast<std::size_t>(out.record.segment)].outer_radius;
+      deepest_ = std::min(deepest_, out.record.gap - settings_.distance);
+      deepest_relative_ = std::min(deepest_relative_, (out.record.gap - settings_.distance) / radius);
+    }
   }
   matrix.solve(rhs);
   for (int i = 0; i < n; ++i) {
     const auto u = static_cast<std::size_t>(i);
     if (prescribed[u]) continue;
-    state.position[u] += rhs[u].head<3>();
-    state.orientation[u] = (state.orientation[u] * so3::exp(rhs[u].tail<3>())).normalized();
+    const Vector6d change = rhs[u] - correction_[u];
+    state.position[u] += change.head<3>();
+    state.orientation[u] = (state.orientation[u] * so3::exp(change.tail<3>())).normalized();
   }
+  correction_ = std::move(rhs);
+  acting_ = std::move(acting);
+  std::vector<RodContact> contacts;
+  contacts.reserve(acting_.size());
+  for (const Constraint& c : acting_) contacts.push_back(c.record);
   return contacts;
 }
 

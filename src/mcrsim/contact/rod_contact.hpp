@@ -5,11 +5,16 @@
 //      (one O(n) block-tridiagonal solve per contact direction);
 //   3. Coulomb friction: projected Gauss-Seidel on gaps (normal) and step displacements (tangential);
 //   4. correction: dq = A^-1 H^T lambda, so the corrected state closes every gap to `distance`.
+// Further passes on the corrected state solve again for the step's total contact forces (the earlier passes'
+// contacts and the new ones, each gap and slide taken back to the free motion through the correction so far):
+// the forces recorded are those whose correction the state carries, each inside its friction cone.
 #include <Eigen/Core>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "mcrsim/contact/collision_mesh.hpp"
+#include "mcrsim/contact/contact_jacobian.hpp"
 #include "mcrsim/rod/backward_euler.hpp"
 #include "mcrsim/rod/instrument.hpp"
 #include "mcrsim/rod/rod_state.hpp"
@@ -35,8 +40,11 @@ struct RodContact {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();   // wall point, m
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // into free space
   Eigen::Vector3d force = Eigen::Vector3d::Zero();   // on the rod, world, N
-  double normal_force = 0.0;                         // N
-  double gap = 0.0;                                  // before correction, m
+  double normal_force = 0.0;                         // N, force . normal
+  double gap = 0.0;                                  // at detection (before this pass's correction), m
+  // At the end of the step: the rod surface's distance to the wall's plane (point, normal) less the contact
+  // distance, m (set by RodContactSolver::measure_gaps). Zero for a closed contact.
+  double end_gap = 0.0;
 };
 
 // Whether two contact records (ContactCandidate or RodContact) are the same contact: the same segment (of
@@ -56,7 +64,8 @@ class RodContactSolver {
   enum class Pass { first, further };
   // Corrects `state` (free motion from `start` over one step) for the contacts found at it. `matrix` is the
   // factorised Newton matrix of that free motion; `loads.prescribed` nodes do not move. Returns the contacts
-  // with their forces: A is in force units, so the multipliers are forces (N).
+  // with their forces (A is in force units, so the multipliers are forces, N): after a further pass, every
+  // contact of the step whose force acts (its total force, not an increment).
   // The first pass probes every segment that can move, and its friction solve starts from the forces of the
   // contacts given to remember() that match the contacts found now (same segment, points at most a diameter
   // or two probes apart, the same wall direction). A further pass probes only the segments that met a wall in
@@ -65,10 +74,21 @@ class RodContactSolver {
                                   const BlockTridiagonal& matrix, const StepLoads& loads, Pass pass = Pass::first);
   // The contacts of an accepted step: the next step's warm start.
   void remember(const std::vector<RodContact>& contacts) { previous_ = contacts; }
+  const std::vector<RodContact>& remembered() const { return previous_; }
 
   // Whether the last correct() met an indefinite Delassus matrix (an unstable free motion): its correction
   // is then unreliable, and the step is better redone in smaller steps, whose inertia stabilises it.
   bool indefinite() const { return indefinite_; }
+  // The deepest penetration among the pressed contacts the last correct() found (their gap at detection less the
+  // contact distance; 0 when none), in m and relative to the rod's radius there.
+  double deepest() const { return deepest_; }
+  double deepest_relative() const { return deepest_relative_; }
+  // The last correct()'s contact set where it was most nearly singular: the two contacts whose normal
+  // constraints are the most nearly dependent (a tip wedged between two walls, two contacts on one element),
+  // for error messages; empty with fewer than two contacts.
+  std::string describe_conditioning() const;
+  // Sets each contact's end_gap at `state` (the end of the step).
+  void measure_gaps(const Rod& rod, const RodState& state, std::vector<RodContact>& contacts) const;
 
   const CollisionMesh& mesh() const { return mesh_; }
   const RodContactSettings& settings() const { return settings_; }
@@ -81,12 +101,30 @@ class RodContactSolver {
   std::vector<int> probed_;                      // segment of each entry of segments_
   std::vector<Eigen::Vector3d> first_positions_;  // node positions at the step's first pass
   std::vector<char> near_wall_;                   // per segment: candidates in the step's first pass
-  // The friction solve's starting forces, in each kept contact's frame: the remembered force on the same
-  // contact, zero where there is none.
-  Eigen::VectorXd warm_start(const Rod& rod, const RodState& state, const std::vector<const ContactCandidate*>& kept) const;
+  // One contact of the step's problem: how it sees the rod, and its gap and slide at the free motion.
+  struct Constraint {
+    ContactJacobian jacobian;
+    Eigen::Matrix3d frame;        // rows normal, t1, t2
+    Eigen::Vector3d free_motion;  // gap less the contact distance, tangential slide; at the free motion, m
+    RodContact record;
+  };
+  // The friction solve's starting forces, in each constraint's frame: the force of the same contact in `from`,
+  // zero where there is none.
+  Eigen::VectorXd warm_start(const Rod& rod, const RodState& state, const std::vector<Constraint>& constraints,
+                             const std::vector<RodContact>& from) const;
 
   bool indefinite_ = false;
+  double deepest_ = 0.0, deepest_relative_ = 0.0;
+  // The two most nearly dependent normal constraints of the last correct() and their correlation
+  // |W_ij| / sqrt(W_ii W_jj) (1: dependent).
+  RodContact dependent_a_, dependent_b_;
+  double dependence_ = 0.0;
+  int constraints_ = 0;
   std::vector<RodContact> previous_;
+  // The step so far: the contacts whose forces act (positive normal force) and the correction of the free
+  // motion they make, A^-1 H^T lambda (per node: world translation, body rotation vector).
+  std::vector<Constraint> acting_;
+  std::vector<Vector6d> correction_;
 };
 
 }  // namespace mcrsim

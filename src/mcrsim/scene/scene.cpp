@@ -122,6 +122,16 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
     scene.instrument.insertion =
         instrument.number("insertion", Range{0.0, total, "an inserted length between 0 and the instrument's length"});
   }
+  if (const auto advancer = instrument.optional_map("advancer")) {
+    if (!scene.instrument.insertion) {
+      advancer->fail("max_force", "an advancer only with instrument.insertion (the inserted length at t = 0)");
+    }
+    if (advancer->has("max_force")) {
+      scene.instrument.max_advancer_force =
+          advancer->number("max_force", Range{1e-4, 100.0, "a force limit in newtons between 1e-4 and 100"});
+    }
+    advancer->finish();
+  }
   if (preset && !instrument.has("magnets")) {
     scene.instrument.magnets = preset->magnets;
   } else {

@@ -31,6 +31,9 @@ struct EnvironmentMesh {
 struct InstrumentSpec {
   Pose base;                        // entry point; local +x = insertion direction
   std::optional<double> insertion;  // inserted length at t = 0 (none: whole length, no advancer)
+  // instrument.advancer.max_force: the advancer stalls (holds the inserted length) in a step whose push would
+  // take the proximal force above this, N; none: displacement-controlled without a limit.
+  std::optional<double> max_advancer_force;
   std::vector<SegmentSpec> segments;
   std::vector<MagnetSpec> magnets;
   double total_length() const;

@@ -171,6 +171,12 @@ InputSample Autopilot::command(const Simulation& sim) {
     stop_at_ = sim.inserted_length() + (ball_target_ ? 0.0 : settings_.overshoot);
   }
   if (stop_at_ >= 0.0 && sim.inserted_length() >= stop_at_) out.insertion_speed = 0.0;
+  // A jammed instrument (the advancer force near its limit) is not pushed on: ease off until it relaxes.
+  if (const auto& limit = sim.scene().instrument.max_advancer_force; limit && sim.has_advancer()) {
+    if (sim.advancer_stalled() || sim.advancer_force() > settings_.ease_at * *limit) easing_ = true;
+    if (sim.advancer_force() < settings_.resume_at * *limit) easing_ = false;
+    if (easing_ && out.insertion_speed > 0.0) out.insertion_speed = -settings_.ease_speed * settings_.insertion_speed;
+  }
   return out;
 }
 

@@ -28,6 +28,13 @@ struct AutopilotSettings {
   double overshoot = 0.015;        // m: inserted this far into a branch target after reaching it, then stop
   double smoothing = 0.25;         // s, time constant of the field command's lag
   bool planar = false;             // keep the field in the plane z = 0 (planar phantoms)
+  // A careful operator does not keep pushing a jammed instrument: with a force-limited advancer
+  // (instrument.advancer.max_force), once the advancer force passes `ease_at` of the limit or the advancer
+  // stalls, the operator eases off (retracts at `ease_speed` of the insertion speed) until the force is back
+  // below `resume_at` of the limit.
+  double ease_at = 0.8;
+  double resume_at = 0.4;
+  double ease_speed = 0.25;
 };
 
 // The polyline the autopilot follows: from the anatomy's entry along its centerlines to the target.
@@ -55,6 +62,7 @@ class Autopilot {
   double stop_at_ = -1.0;
   Eigen::Vector3d field_ = Eigen::Vector3d::Zero();
   bool started_ = false;  // inserted length at which to stop (after reaching the target)
+  bool easing_ = false;   // easing off a jammed instrument (see AutopilotSettings::ease_at)
 };
 
 }  // namespace mcrsim

@@ -28,9 +28,11 @@ RunRecorder::RunRecorder(const std::filesystem::path& directory, int shape_every
   shapes_ << "step,t,node,x,y,z,qx,qy,qz,qw\n";
   field_ << "t,bx,by,bz,insertion_speed\n";
   advancer_ = open(directory / "advancer.csv");
-  advancer_ << "t,inserted_length,insertion_speed,advancer_force\n";
+  advancer_ << "t,inserted_length,insertion_speed,advancer_force,stalled\n";
   contacts_ = open(directory / "contacts.csv");
-  contacts_ << "t,segment,parameter,x,y,z,nx,ny,nz,fx,fy,fz,normal_force\n";
+  // Normals and forces to round-trip precision, so that Coulomb's law can be checked on the records themselves
+  // (|f - (f.n) n| <= mu f.n to round-off); gap: the contact's gap at the end of the step (0 when closed).
+  contacts_ << "t,segment,parameter,x,y,z,nx,ny,nz,fx,fy,fz,normal_force,gap\n";
 }
 
 void RunRecorder::write_shape(const Simulation& sim) {
@@ -53,12 +55,12 @@ void RunRecorder::record(const Simulation& sim) {
   const InputSample& c = sim.command();
   field_ << fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g}\n", sim.time(), c.field.x(), c.field.y(), c.field.z(),
                         c.insertion_speed);
-  advancer_ << fmt::format("{:.6f},{:.9g},{:.9g},{:.9g}\n", sim.time(), sim.inserted_length(), c.insertion_speed,
-                           sim.advancer_force());
+  advancer_ << fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{}\n", sim.time(), sim.inserted_length(), c.insertion_speed,
+                           sim.advancer_force(), sim.advancer_stalled() ? 1 : 0);
   for (const RodContact& k : sim.contacts()) {
-    contacts_ << fmt::format("{:.6f},{},{:.6f},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+    contacts_ << fmt::format("{:.6f},{},{:.6f},{:.9g},{:.9g},{:.9g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.6g}\n",
                              sim.time(), k.segment, k.parameter, k.point.x(), k.point.y(), k.point.z(), k.normal.x(),
-                             k.normal.y(), k.normal.z(), k.force.x(), k.force.y(), k.force.z(), k.normal_force);
+                             k.normal.y(), k.normal.z(), k.force.x(), k.force.y(), k.force.z(), k.normal_force, k.end_gap);
   }
   if (sim.totals().steps % shape_every_ == 0) write_shape(sim);
 }
@@ -92,6 +94,12 @@ void RunRecorder::finish(const Simulation& sim, double wall_time, const std::str
   j["max_total_contact_force"] = sim.totals().max_total_contact_force;
   j["inserted_length"] = sim.inserted_length();
   j["max_advancer_force"] = sim.totals().max_advancer_force;
+  if (const auto& limit = sim.scene().instrument.max_advancer_force) {
+    j["advancer"] = {{"max_force", *limit},
+                     {"stalled_steps", sim.totals().advancer_stalls},
+                     {"first_stall_time", sim.totals().first_stall >= 0.0 ? nlohmann::json(sim.totals().first_stall)
+                                                                         : nlohmann::json(nullptr)}};
+  }
   j["tip_path_length"] = sim.totals().tip_path_length;
   if (sim.has_target()) {
     j["task"] = {{"anatomy", sim.scene().anatomy},

@@ -131,23 +131,16 @@ void Simulation::solve_step(double dt, int depth) {
     const std::vector<Eigen::Vector3d> free_positions = state_.position;
     bool unstable = false, unresolved = false;
     for (int pass = 0; pass < kContactPasses; ++pass) {
-      const std::vector<RodContact> found =
-          contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_,
-                            pass == 0 ? RodContactSolver::Pass::first : RodContactSolver::Pass::further);
+      // Each pass returns the step's contacts with their total forces, those whose correction the state carries.
+      contacts_ = contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_,
+                                    pass == 0 ? RodContactSolver::Pass::first : RodContactSolver::Pass::further);
       unstable = unstable || contact_->indefinite();
-      merge_contacts(found);
-      double deepest = 0.0;
-      for (const RodContact& c : found) deepest = std::min(deepest, c.gap - scene_.contact.distance);
-      if (deepest > -kPenetrationTolerance) break;
+      if (contact_->deepest() > -kPenetrationTolerance) break;
       // The last pass still met a penetration of a sizeable part of a radius (a tip driven into a post
       // face-on, its segment turning): the linear correction is not trusted, the step is redone in halves.
-      if (pass + 1 == kContactPasses) {
-        for (const RodContact& c : found) {
-          const double radius = rod_.elements[static_cast<std::size_t>(c.segment)].outer_radius;
-          unresolved = unresolved || c.gap - scene_.contact.distance < -kUnresolvedPenetration * radius;
-        }
-      }
+      if (pass + 1 == kContactPasses) unresolved = contact_->deepest_relative() < -kUnresolvedPenetration;
     }
+    contact_->measure_gaps(rod_, state_, contacts_);
 
     // No tunnelling: a node chain that crossed a wall during the step is redone in two half steps.
     // Only the free nodes beyond the entry are checked: the segment from the last prescribed node passes
@@ -160,15 +153,19 @@ void Simulation::solve_step(double dt, int depth) {
     // a snap-through has an almost singular Newton matrix): the step is redone in halves as well, and so is
     // one whose contact problem was indefinite (an unstable free motion; smaller steps add inertia).
     double corrected = 0.0;
+    std::size_t most = 0;
     for (std::size_t i = 0; i < state_.position.size(); ++i) {
-      corrected = std::max(corrected, (state_.position[i] - free_positions[i]).norm());
+      const double moved = (state_.position[i] - free_positions[i]).norm();
+      if (!(moved <= corrected)) most = i;
+      corrected = std::max(corrected, moved);
     }
     const bool too_far = corrected > kMaxCorrection || !std::isfinite(corrected);
     if (too_far && depth >= kMaxTunnellingHalvings) {
       std::ostringstream message;
       message << "the contact correction moved the instrument by " << corrected << " m at t = " << time_
               << " s even with the time step cut to " << dt << " s (the contact problem is singular: "
-              << contacts_.size() << " contacts)";
+              << contact_->describe_conditioning() << "; the free motion's " << where(most, free_positions[most])
+              << ")";
       throw SimulationError(message.str());
     }
     if ((crossing.crossed || too_far || unstable || unresolved) && depth < kMaxTunnellingHalvings) {
@@ -196,22 +193,19 @@ void Simulation::solve_step(double dt, int depth) {
   }
 }
 
-void Simulation::merge_contacts(const std::vector<RodContact>& found) {
-  // A further pass's incremental force on a contact already listed (same segment, points at most a diameter
-  // apart, the same wall direction) is added to it: one record per contact and step.
-  for (const RodContact& f : found) {
-    const auto a = static_cast<std::size_t>(f.segment);
-    const double length = (state_.position[a + 1] - state_.position[a]).norm();
-    const double reach = 2.0 * rod_.elements[a].outer_radius;
-    const auto same = std::find_if(contacts_.begin(), contacts_.end(),
-                                   [&](const RodContact& c) { return same_contact(c, f, length, reach); });
-    if (same == contacts_.end()) {
-      contacts_.push_back(f);
-    } else {
-      same->force += f.force;
-      same->normal_force = same->force.dot(same->normal);
+std::string Simulation::where(std::size_t node, const Eigen::Vector3d& p) const {
+  std::ostringstream out;
+  out << "node " << node << " at (" << p.x() << ", " << p.y() << ", " << p.z() << ") m";
+  if (contact_ && p.allFinite()) {
+    const double radius = rod_.elements[std::min(node, rod_.elements.size() - 1)].outer_radius;
+    const double distance = contact_->mesh().closest_point(p).signed_distance;
+    if (distance < 0.0) {
+      out << ", out of the mesh: its axis " << -1e3 * distance << " mm behind the wall";
+    } else if (distance < radius) {
+      out << ", its surface " << 1e3 * (radius - distance) << " mm into the wall";
     }
   }
+  return out.str();
 }
 
 void Simulation::step() { step(inputs_.at(time_ + scene_.time_step)); }
@@ -220,6 +214,7 @@ void Simulation::step(const InputSample& command) {
   const double dt = scene_.time_step;
   // 1. Operator inputs at the end of the step (backward Euler is implicit in the loads too).
   command_ = command;
+  const double held = inserted_;
   if (advancer_) {
     const double target = command_.insertion ? *command_.insertion : inserted_ + command_.insertion_speed * dt;
     inserted_ = std::clamp(target, 0.0, rod_.total_length());
@@ -229,7 +224,28 @@ void Simulation::step(const InputSample& command) {
   scene_.emns->command(command_.field, distal_magnet_position());
   // 3-7. Field at each magnet, free motion, contacts.
   finest_ = 0;
-  solve_step(dt, 0);
+  // A force-limited advancer stalls: a push that would take the proximal force above the limit is not made,
+  // the step is solved again with the inserted length held.
+  const std::optional<double>& limit = scene_.instrument.max_advancer_force;
+  stalled_ = false;
+  if (advancer_ && limit && inserted_ > held) {
+    const RodState before = state_;
+    const std::vector<RodContact> remembered = contact_ ? contact_->remembered() : std::vector<RodContact>{};
+    solve_step(dt, 0);
+    if (advancer_force_ > *limit) {
+      stalled_ = true;
+      ++totals_.advancer_stalls;
+      if (totals_.first_stall < 0.0) totals_.first_stall = time_ + dt;
+      state_ = before;
+      if (contact_) contact_->remember(remembered);
+      inserted_ = held;
+      prescribe_outside_nodes();
+      finest_ = 0;
+      solve_step(dt, 0);
+    }
+  } else {
+    solve_step(dt, 0);
+  }
   // A persistent contact state (a tip pressed on a post by the field, whose free motion goes deep into it every
   // step) needs the same halvings step after step: the next step starts at the finest level this one needed,
   // and a level coarser is tried again after a few calm steps.
@@ -260,7 +276,8 @@ void Simulation::step(const InputSample& command) {
   for (std::size_t i = 0; i < state_.position.size(); ++i) {
     if (!state_.position[i].allFinite() || (state_.position[i] - scene_.instrument.base.position).norm() > reach) {
       std::ostringstream message;
-      message << "the state diverged at t = " << time_ << " s (node " << i << " left the workspace)";
+      message << "the state diverged at t = " << time_ << " s (" << where(i, state_.position[i])
+              << ", left the workspace)";
       throw SimulationError(message.str());
     }
   }

@@ -3,6 +3,7 @@
 // -> implicit free motion -> collision detection -> constraint solve -> corrected state -> outputs.
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "mcrsim/anatomy/anatomy.hpp"
@@ -24,6 +25,8 @@ struct SimulationTotals {
   double max_total_contact_force = 0.0;  // largest sum of contact forces in one step, N
   double contact_force_sum = 0.0;        // sum over steps of each step's total contact force, N
   double max_advancer_force = 0.0;       // N
+  long advancer_stalls = 0;              // steps in which the force-limited advancer held instead of pushing
+  double first_stall = -1.0;             // s, end of the first such step (negative: none)
   double tip_path_length = 0.0;          // m
 };
 
@@ -55,6 +58,9 @@ class Simulation {
   bool has_advancer() const { return advancer_; }
   double inserted_length() const { return inserted_; }
   double advancer_force() const { return advancer_force_; }
+  // Whether the last step's push was not made: it would have taken the advancer force above
+  // instrument.advancer.max_force.
+  bool advancer_stalled() const { return stalled_; }
   const std::vector<RodContact>& contacts() const { return contacts_; }
 
   // Task: the target region of the scene's anatomy, and when the tip first entered it (negative: not yet).
@@ -66,7 +72,8 @@ class Simulation {
   void prescribe_outside_nodes();
   void solve_step(double dt, int depth);
   void solve_in_halves(double dt, int depth);  // two steps of dt / 2 at depth + 1
-  void merge_contacts(const std::vector<RodContact>& found);
+  // For messages: node `node` at `p`, and how far its surface is out of the meshes' free space.
+  std::string where(std::size_t node, const Eigen::Vector3d& p) const;
 
   Scene scene_;
   InputSchedule inputs_;
@@ -80,6 +87,7 @@ class Simulation {
   bool advancer_ = false;
   double inserted_ = 0.0;
   double advancer_force_ = 0.0;
+  bool stalled_ = false;
   std::vector<RodContact> contacts_;
   SimulationTotals totals_;
   std::optional<anatomy::Target> target_;

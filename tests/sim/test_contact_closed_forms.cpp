@@ -1,0 +1,177 @@
+// Contact forces of the coupled rod against closed forms: a cantilever propped by a wall under a tip load (the
+// wall reaction of the statics), and a rod on an inclined plane under gravity (sticking below tan(alpha) = mu,
+// sliding with g (sin alpha - mu cos alpha) above).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <vector>
+
+#include "contact_scenes.hpp"
+#include "mcrsim/contact/mesh_io.hpp"
+#include "mcrsim/contact/rod_contact.hpp"
+#include "mcrsim/core/so3.hpp"
+#include "mcrsim/field/uniform_field.hpp"
+#include "mcrsim/rod/backward_euler.hpp"
+
+namespace mcrsim {
+namespace {
+
+using Eigen::Vector3d;
+
+SegmentSpec solid(double length, int elements, double diameter, double young) {
+  SegmentSpec s;
+  s.length = length;
+  s.outer_diameter = diameter;
+  s.inner_diameter = 0.0;
+  s.young_modulus = young;
+  s.elements = elements;
+  return s;
+}
+
+// One rod, one wall mesh, stepped as the simulation loop steps it: free motion, then up to three contact passes,
+// each solving for the step's total contact forces.
+struct Harness {
+  Harness(const Rod& r, const StepperSettings& settings, TriangleMesh wall, double friction)
+      : rod(r), stepper(rod, settings), contact(CollisionMesh(std::move(wall)), [&] {
+          RodContactSettings s;
+          s.friction = friction;
+          s.sample_spacing = std::max(rod.elements[0].outer_radius, 2e-4);
+          return s;
+        }()) {
+    loads.node_wrench.assign(static_cast<std::size_t>(rod.nodes()), Vector6d::Zero());
+  }
+  void step(double dt) {
+    const RodState start = state;
+    stepper.step(state, dt, field, loads);
+    for (int pass = 0; pass < 3; ++pass) {
+      contacts = contact.correct(rod, start, state, stepper.newton_matrix(), loads,
+                                 pass == 0 ? RodContactSolver::Pass::first : RodContactSolver::Pass::further);
+      if (contact.deepest() > -1e-6) break;
+    }
+    contact.remember(contacts);
+
+    for (std::size_t i = 0; i < state.position.size(); ++i) {
+      state.velocity[i] = (state.position[i] - start.position[i]) / dt;
+      state.angular_velocity[i] = so3::log(start.orientation[i].conjugate() * state.orientation[i]) / dt;
+    }
+    reaction = stepper.residual_at(start, state, dt, field, loads);
+  }
+  Vector3d total_contact_force() const {
+    Vector3d f = Vector3d::Zero();
+    for (const RodContact& c : contacts) f += c.force;
+    return f;
+  }
+  double mass() const {
+    double m = 0.0;
+    for (double mi : rod.node_mass) m += mi;
+    return m;
+  }
+  Rod rod;
+  BackwardEulerStepper stepper;
+  RodContactSolver contact;
+  UniformField field;
+  RodState state;
+  StepLoads loads;
+  std::vector<RodContact> contacts;
+  std::vector<Vector6d> reaction;  // at prescribed nodes: the support's force on the rod
+};
+
+TriangleMesh plane_mesh(const std::string& name, const std::vector<test::Triangle>& triangles) {
+  return load_mesh(test::write_stl(name, triangles)).mesh;  // read back merged, as a scene's mesh is
+}
+
+// (a) A cantilever clamped horizontally with its axis h above where its surface would touch a floor, pressed down
+// by a tip load P = 6 EI h / L^3 (twice what brings its tip onto the floor). It touches at the tip only, and the
+// statics of the propped cantilever give the floor's reaction R = P - 3 EI h / L^3 = P / 2 (small deflections:
+// h / L = 0.01, so the geometric nonlinearity is of order 1e-4).
+double propped_cantilever_error(int elements) {
+  const double length = 0.1, diameter = 0.5e-3, young = 200e6, h = 1e-3;
+  const Rod rod = discretize({solid(length, elements, diameter, young)}, {});
+  const double radius = 0.5 * diameter;
+  const double ei = young * std::numbers::pi * std::pow(radius, 4) / 4.0;
+  const double load = 6.0 * ei * h / std::pow(length, 3);
+  StepperSettings settings;
+  settings.rayleigh_mass = 20.0;  // settle to the static equilibrium
+  Harness run(rod, settings, plane_mesh("cantilever_floor", test::floor_plate(0.5, -h - radius)), 0.0);
+  run.state = straight_state(rod, Pose{});
+  run.loads.prescribed = {{0, Vector3d::Zero(), Eigen::Quaterniond::Identity()}};
+  run.loads.node_wrench.back()[2] = -load;
+  for (int k = 0; k < 400; ++k) run.step(0.01);
+  const double reaction = run.total_contact_force().z();
+  const double expected = load - 3.0 * ei * h / std::pow(length, 3);
+  const double clamp = run.reaction[0][2];
+  std::printf("propped cantilever, %d elements: floor reaction %.6e N, statics %.6e N, error %.2e; clamp %.6e N "
+              "(statics %.6e); %zu contacts, tip at z = %.4f mm\n",
+              elements, reaction, expected, std::abs(reaction - expected) / expected, clamp, load - expected,
+              run.contacts.size(), 1e3 * run.state.position.back().z());
+  // Forces balance: floor + clamp = tip load.
+  EXPECT_NEAR(reaction + clamp, load, 1e-6 * load);
+  for (const RodContact& c : run.contacts) EXPECT_GE(c.segment, elements - 2);  // at the tip only
+  return std::abs(reaction - expected) / expected;
+}
+
+TEST(ContactClosedForm, ProppedCantileverWallReactionIsTheStatics) {
+  const double coarse = propped_cantilever_error(10);
+  const double fine = propped_cantilever_error(40);
+  // Measured 1.2e-3 and 3.0e-3: the error is the linearised contact correction's, not the discretisation's.
+  EXPECT_LT(coarse, 2.5e-3);
+  EXPECT_LT(fine, 6e-3);
+}
+
+// (c) A rod lying along the slope of a plane inclined at alpha, under gravity, friction mu = 0.3: it sticks for
+// tan(alpha) < mu and slides down the slope with acceleration g (sin alpha - mu cos alpha) above. The plane is the
+// floor z = 0 and gravity is tilted by alpha in the x-z plane (the same problem).
+struct Incline {
+  double slid = 0.0;          // m along the slope over the measured second
+  double acceleration = 0.0;  // m/s^2 along the slope
+  double expected = 0.0;
+};
+
+Incline incline(double alpha) {
+  const double mu = 0.3, g = 9.81;
+  const Rod rod = discretize({solid(0.1, 20, 0.5e-3, 40e6)}, {});
+  StepperSettings settings;
+  settings.rayleigh_stiffness = 0.0;
+  settings.gravity = Vector3d(-g * std::sin(alpha), 0.0, -g * std::cos(alpha));  // down the slope is -x
+  Harness run(rod, settings, plane_mesh("incline", test::floor_plate(5.0, 0.0)), mu);
+  Pose base;
+  base.position = Vector3d(0, 0, rod.elements[0].outer_radius);
+  run.state = straight_state(rod, base);
+  const auto mean_velocity = [&] {
+    double p = 0.0;
+    for (std::size_t i = 0; i < run.state.velocity.size(); ++i) p += rod.node_mass[i] * run.state.velocity[i].x();
+    return -p / run.mass();
+  };
+  const double dt = 0.005;
+  for (int k = 0; k < 20; ++k) run.step(dt);
+  const double x0 = run.state.position[0].x(), v0 = mean_velocity();
+  for (int k = 0; k < 200; ++k) run.step(dt);
+  Incline r;
+  r.slid = x0 - run.state.position[0].x();
+  r.acceleration = (mean_velocity() - v0) / (200 * dt);
+  r.expected = std::max(0.0, g * (std::sin(alpha) - mu * std::cos(alpha)));
+  std::printf("incline tan(alpha) = %.3f mu: slid %.3e m in 1 s, acceleration %.6f m/s^2, g (sin - mu cos) = %.6f\n",
+              std::tan(alpha) / mu, r.slid, r.acceleration, r.expected);
+  return r;
+}
+
+TEST(ContactClosedForm, RodOnAnInclineSticksBelowTheFrictionAngle) {
+  for (const double ratio : {0.5, 0.95}) {
+    const Incline r = incline(std::atan(ratio * 0.3));
+    EXPECT_LT(std::abs(r.slid), 1e-6) << ratio;
+  }
+}
+
+TEST(ContactClosedForm, RodOnAnInclineSlidesAboveTheFrictionAngleWithTheCoulombAcceleration) {
+  for (const double ratio : {1.2, 2.0, 4.0}) {
+    const Incline r = incline(std::atan(ratio * 0.3));
+    EXPECT_NEAR(r.acceleration, r.expected, 1e-3 * r.expected) << ratio;
+  }
+}
+
+}  // namespace
+}  // namespace mcrsim
