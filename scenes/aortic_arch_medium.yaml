@@ -8,5 +8,6 @@ emns: {type: uniform, field: [0, 0, 0.02]}
 instrument:
   preset: aa_medium
   insertion: 0.03
+  advancer: {max_force: 0.5}  # N: the advancer stalls rather than push a jammed catheter harder
 # The inputs were recorded by the path-following operator: mcrsim run THIS.yaml --autopilot --duration 20
 inputs: aortic_arch_medium_inputs.csv

@@ -8,5 +8,6 @@ emns: {type: uniform, field: [0.02, 0, 0]}
 instrument:
   preset: validation
   insertion: 0.02
+  advancer: {max_force: 0.1}  # N: the advancer stalls rather than push a jammed catheter harder
 # The inputs were written by hand: 7 s of insertion at 1 cm/s, then two +-60 deg field sweeps of 8 s.
 inputs: planar_calibration_inputs.csv

@@ -8,6 +8,7 @@ emns: {type: uniform, field: [0.02, 0, 0]}
 instrument:
   preset: validation
   insertion: 0.02
+  advancer: {max_force: 0.1}  # N: the advancer stalls rather than push a jammed catheter harder
 # The inputs were recorded by the path-following operator:
 #   mcrsim run THIS.yaml --autopilot --autopilot-speed 0.01 --duration 18
 inputs: planar_freeform_inputs.csv

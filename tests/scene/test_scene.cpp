@@ -88,6 +88,23 @@ TEST(Scene, NotANumberIsCaught) {
   EXPECT_NE(e.find("finite number"), std::string::npos) << e;
 }
 
+TEST(Scene, AdvancerForceLimitIsReadAndChecked) {
+  EXPECT_FALSE(parse(kGood).instrument.max_advancer_force.has_value());  // no limit unless given
+  const Scene s = parse(replace(kGood, "  insertion: 0.11\n", "  insertion: 0.11\n  advancer: {max_force: 0.5}\n"));
+  EXPECT_DOUBLE_EQ(*s.instrument.max_advancer_force, 0.5);
+  for (const char* bad : {"-0.1", "0", "1000", ".nan"}) {
+    const std::string e =
+        error_of(replace(kGood, "  insertion: 0.11\n", std::string("  insertion: 0.11\n  advancer: {max_force: ") + bad + "}\n"));
+    EXPECT_NE(e.find("scene.yaml: instrument.advancer.max_force"), std::string::npos) << bad << ": " << e;
+  }
+  const std::string e = error_of(replace(kGood, "  insertion: 0.11\n", "  insertion: 0.11\n  advancer: {max_forse: 0.5}\n"));
+  EXPECT_NE(e.find("did you mean 'max_force'"), std::string::npos) << e;
+  // Without an advancer (no insertion: the instrument is clamped) a force limit is a mistake.
+  const std::string clamped = error_of(replace(kGood, "  insertion: 0.11\n", "  advancer: {max_force: 0.5}\n"));
+  EXPECT_NE(clamped.find("instrument.advancer.max_force"), std::string::npos) << clamped;
+  EXPECT_NE(clamped.find("instrument.insertion"), std::string::npos) << clamped;
+}
+
 TEST(Scene, MissingKeyAndImpossibleValues) {
   EXPECT_NE(error_of(replace(kGood, "young_modulus: 40e6, ", "")).find("young_modulus: missing required key"),
             std::string::npos);
