@@ -32,8 +32,7 @@ SegmentSpec solid(double length, int elements, double diameter, double young) {
   return s;
 }
 
-// One rod, one wall mesh, stepped as the simulation loop steps it: free motion, then up to three contact passes,
-// each solving for the step's total contact forces.
+// One rod, one wall mesh, stepped as the simulation loop steps it: free motion, then up to three contact passes.
 struct Harness {
   Harness(const Rod& r, const StepperSettings& settings, TriangleMesh wall, double friction)
       : rod(r), stepper(rod, settings), contact(CollisionMesh(std::move(wall)), [&] {
@@ -47,9 +46,12 @@ struct Harness {
   void step(double dt) {
     const RodState start = state;
     stepper.step(state, dt, field, loads);
-    for (int pass = 0; pass < 3; ++pass) {
-      contacts = contact.correct(rod, start, state, stepper.newton_matrix(), loads,
-                                 pass == 0 ? RodContactSolver::Pass::first : RodContactSolver::Pass::further);
+    contacts.clear();
+    for (int pass = 0; pass < 3; ++pass) {  // each pass's forces act on top of the earlier passes'
+      const std::vector<RodContact> found =
+          contact.correct(rod, start, state, stepper.newton_matrix(), loads,
+                          pass == 0 ? RodContactSolver::Pass::first : RodContactSolver::Pass::further);
+      contacts.insert(contacts.end(), found.begin(), found.end());
       if (contact.deepest() > -1e-6) break;
     }
     contact.remember(contacts);
@@ -162,14 +164,14 @@ Incline incline(double alpha) {
 TEST(ContactClosedForm, RodOnAnInclineSticksBelowTheFrictionAngle) {
   for (const double ratio : {0.5, 0.95}) {
     const Incline r = incline(std::atan(ratio * 0.3));
-    EXPECT_LT(std::abs(r.slid), 1e-6) << ratio;
+    EXPECT_LT(std::abs(r.slid), 1e-9) << ratio;  // measured 1.7e-14 and 2.6e-10 m
   }
 }
 
 TEST(ContactClosedForm, RodOnAnInclineSlidesAboveTheFrictionAngleWithTheCoulombAcceleration) {
   for (const double ratio : {1.2, 2.0, 4.0}) {
     const Incline r = incline(std::atan(ratio * 0.3));
-    EXPECT_NEAR(r.acceleration, r.expected, 1e-3 * r.expected) << ratio;
+    EXPECT_NEAR(r.acceleration, r.expected, 1e-5 * r.expected) << ratio;  // equal to the 6 digits printed
   }
 }
 

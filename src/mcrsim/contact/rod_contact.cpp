@@ -148,15 +148,13 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
   indefinite_ = false;
   deepest_ = 0.0;
   deepest_relative_ = 0.0;
-  if (first_pass) {
-    acting_.clear();
-    correction_.assign(static_cast<std::size_t>(n), Vector6d::Zero());
-  }
-  if (kept.empty() && acting_.empty()) return {};
+  // Each pass solves for the forces that close the gaps found now, on top of the earlier passes' forces (which
+  // keep acting at their points, in their own cones): the correction so far is the origin of this pass.
+  acting_.clear();
+  correction_.assign(static_cast<std::size_t>(n), Vector6d::Zero());
+  if (kept.empty()) return {};
 
-  // 2. The step's contacts: those found now, and those of the earlier passes none of them continues. Each gap and
-  // slide is taken back to the free motion through the correction so far (linearly, by its Jacobian), so that
-  // the solve finds the step's total forces and the correction they make from the free motion.
+  // 2. The contacts found now, their gaps and slides.
   // Generalised displacement of each node over the step: (dx world, body rotation vector).
   std::vector<Vector6d> moved(static_cast<std::size_t>(n));
   for (std::size_t i = 0; i < moved.size(); ++i) {
@@ -181,11 +179,6 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     constraints.push_back(c);
   }
   const std::size_t found = constraints.size();
-  // The earlier contacts stay, each at its own point with its own gap and slide at the free motion: a contact
-  // found again after the correction moved the rod along the wall is a second point of support, not a
-  // replacement (moving the whole force to the new point turns the element into the wall beside it).
-  for (const Constraint& earlier : acting_) constraints.push_back(earlier);
-
   // 3. The Delassus matrix W = H A^-1 H^T.
   const std::size_t k = constraints.size();
   std::vector<Vector6d> rhs(static_cast<std::size_t>(n));
@@ -263,7 +256,7 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
   solver.tolerance = 1e-9;
   solver.max_iterations = 5000;
   Eigen::VectorXd impulse = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * k));
-  // Warm start: the last accepted step's force on the same contact, or this step's earlier pass.
+  // Warm start (first pass): the last accepted step's force on the same contact.
   Eigen::VectorXd start_impulse;
   std::vector<RodContact> earlier;
   for (const Constraint& c : acting_) earlier.push_back(c.record);

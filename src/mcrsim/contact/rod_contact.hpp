@@ -5,9 +5,8 @@
 //      (one O(n) block-tridiagonal solve per contact direction);
 //   3. Coulomb friction: projected Gauss-Seidel on gaps (normal) and step displacements (tangential);
 //   4. correction: dq = A^-1 H^T lambda, so the corrected state closes every gap to `distance`.
-// Further passes on the corrected state solve again for the step's total contact forces (the earlier passes'
-// contacts and the new ones, each gap and slide taken back to the free motion through the correction so far):
-// the forces recorded are those whose correction the state carries, each inside its friction cone.
+// Further passes on the corrected state solve for the forces that close what the earlier passes left open; each
+// pass's forces act at their own points and are returned as their own contacts, each inside its friction cone.
 #include <Eigen/Core>
 #include <cmath>
 #include <string>
@@ -64,8 +63,8 @@ class RodContactSolver {
   enum class Pass { first, further };
   // Corrects `state` (free motion from `start` over one step) for the contacts found at it. `matrix` is the
   // factorised Newton matrix of that free motion; `loads.prescribed` nodes do not move. Returns the contacts
-  // with their forces (A is in force units, so the multipliers are forces, N): after a further pass, every
-  // contact of the step whose force acts (its total force, not an increment).
+  // with their forces (A is in force units, so the multipliers are forces, N), each projected exactly into its
+  // friction cone; a further pass's forces act on top of the earlier passes' (the caller keeps them all).
   // The first pass probes every segment that can move, and its friction solve starts from the forces of the
   // contacts given to remember() that match the contacts found now (same segment, points at most a diameter
   // or two probes apart, the same wall direction). A further pass probes only the segments that met a wall in
@@ -121,8 +120,8 @@ class RodContactSolver {
   double dependence_ = 0.0;
   int constraints_ = 0;
   std::vector<RodContact> previous_;
-  // The step so far: the contacts whose forces act (positive normal force) and the correction of the free
-  // motion they make, A^-1 H^T lambda (per node: world translation, body rotation vector).
+  // This pass: the contacts whose forces act (positive normal force) and the correction they make,
+  // A^-1 H^T lambda (per node: world translation, body rotation vector).
   std::vector<Constraint> acting_;
   std::vector<Vector6d> correction_;
 };

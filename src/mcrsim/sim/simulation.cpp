@@ -131,9 +131,14 @@ void Simulation::solve_step(double dt, int depth) {
     const std::vector<Eigen::Vector3d> free_positions = state_.position;
     bool unstable = false, unresolved = false;
     for (int pass = 0; pass < kContactPasses; ++pass) {
-      // Each pass returns the step's contacts with their total forces, those whose correction the state carries.
-      contacts_ = contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_,
-                                    pass == 0 ? RodContactSolver::Pass::first : RodContactSolver::Pass::further);
+      // Each pass's forces act on top of the earlier passes', each at its own point and inside its own friction
+      // cone: each is a record of its own (adding a later pass's force onto an earlier record of a nearby contact,
+      // whose normal differs, would leave the sum outside that record's cone).
+      const std::vector<RodContact> found =
+          contact_->correct(rod_, start, state_, stepper_->newton_matrix(), loads_,
+                            pass == 0 ? RodContactSolver::Pass::first : RodContactSolver::Pass::further);
+      if (pass == 0) contacts_.clear();
+      contacts_.insert(contacts_.end(), found.begin(), found.end());
       unstable = unstable || contact_->indefinite();
       if (contact_->deepest() > -kPenetrationTolerance) break;
       // The last pass still met a penetration of a sizeable part of a radius (a tip driven into a post
@@ -163,7 +168,9 @@ void Simulation::solve_step(double dt, int depth) {
     if (too_far && depth >= kMaxTunnellingHalvings) {
       std::ostringstream message;
       message << "the contact correction moved the instrument by " << corrected << " m at t = " << time_
-              << " s even with the time step cut to " << dt << " s (the contact problem is singular: "
+              << " s even with the time step cut to " << dt << " s ("
+              << (unstable ? "the free motion is unstable, its contact problem indefinite; " : "")
+              << "the contact problem is singular: "
               << contact_->describe_conditioning() << "; the free motion's " << where(most, free_positions[most])
               << ")";
       throw SimulationError(message.str());
