@@ -40,7 +40,7 @@ def test_read_outs_of_the_initial_state(scenes):
     assert sim.inserted_length == 0.03
     assert sim.has_advancer and sim.has_target and not sim.tip_in_target and sim.first_reached is None
     assert sim.contacts.dtype.names == ("t", "segment", "parameter", "x", "y", "z", "nx", "ny", "nz", "fx", "fy",
-                                        "fz", "normal_force")
+                                        "fz", "normal_force", "gap")
 
 
 def test_tip_direction_is_the_local_x_axis_of_the_tip_frame():

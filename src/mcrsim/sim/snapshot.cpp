@@ -30,6 +30,7 @@ class Writer {
       vector(c.force);
       number(c.normal_force);
       number(c.gap);
+      number(c.end_gap);
     }
   }
   std::string take() { return std::move(out_); }
@@ -81,6 +82,7 @@ class Reader {
       c.force = vector();
       c.normal_force = number();
       c.gap = number();
+      c.end_gap = number();
     }
     return list;
   }
@@ -116,9 +118,9 @@ std::string to_bytes(const SimulationSnapshot& s) {
   w.integer(s.split);
   w.integer(s.calm);
   const SimulationTotals& t = s.totals;
-  for (long v : {t.steps, t.newton_iterations, t.substeps, t.contacts}) w.integer(v);
+  for (long v : {t.steps, t.newton_iterations, t.substeps, t.contacts, t.advancer_stalls}) w.integer(v);
   for (double v : {t.max_contact_force, t.max_total_contact_force, t.contact_force_sum, t.max_advancer_force,
-                   t.tip_path_length}) {
+                   t.first_stall, t.tip_path_length}) {
     w.number(v);
   }
   w.number(s.first_reached);
@@ -156,9 +158,11 @@ SimulationSnapshot snapshot_from_bytes(std::string_view bytes) {
   s.split = static_cast<int>(r.integer());
   s.calm = static_cast<int>(r.integer());
   SimulationTotals& t = s.totals;
-  for (long* v : {&t.steps, &t.newton_iterations, &t.substeps, &t.contacts}) *v = static_cast<long>(r.integer());
+  for (long* v : {&t.steps, &t.newton_iterations, &t.substeps, &t.contacts, &t.advancer_stalls}) {
+    *v = static_cast<long>(r.integer());
+  }
   for (double* v : {&t.max_contact_force, &t.max_total_contact_force, &t.contact_force_sum, &t.max_advancer_force,
-                    &t.tip_path_length}) {
+                    &t.first_stall, &t.tip_path_length}) {
     *v = r.number();
   }
   s.first_reached = r.number();
