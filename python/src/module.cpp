@@ -32,7 +32,7 @@ namespace {
 struct ContactRow {
   double t;
   std::int32_t segment;
-  double parameter, x, y, z, nx, ny, nz, fx, fy, fz, normal_force;
+  double parameter, x, y, z, nx, ny, nz, fx, fy, fz, normal_force, gap;
 };
 
 // ---- numpy views of a simulation's state ----
@@ -74,7 +74,7 @@ py::array contacts(const Simulation& sim) {
   for (const RodContact& c : sim.contacts()) {
     m(i++) = ContactRow{sim.time(),   c.segment,    c.parameter,  c.point.x(),  c.point.y(),
                         c.point.z(),  c.normal.x(), c.normal.y(), c.normal.z(), c.force.x(),
-                        c.force.y(),  c.force.z(),  c.normal_force};
+                        c.force.y(),  c.force.z(),  c.normal_force, c.end_gap};
   }
   return a;
 }
@@ -252,7 +252,7 @@ PYBIND11_MODULE(_mcrsim, m) {
     }
   });
 
-  PYBIND11_NUMPY_DTYPE(ContactRow, t, segment, parameter, x, y, z, nx, ny, nz, fx, fy, fz, normal_force);
+  PYBIND11_NUMPY_DTYPE(ContactRow, t, segment, parameter, x, y, z, nx, ny, nz, fx, fy, fz, normal_force, gap);
 
   py::class_<SceneSource>(m, "SceneSource")
       .def_static("from_file", &SceneSource::from_file, py::arg("path"))

@@ -307,6 +307,7 @@ SimulationSnapshot Simulation::save_state() const {
   s.time = time_;
   s.inserted = inserted_;
   s.advancer_force = advancer_force_;
+  s.advancer_stalled = stalled_;
   s.command = command_;
   s.command_point = command_point_;
   s.contacts = contacts_;
@@ -331,6 +332,7 @@ void Simulation::load_state(const SimulationSnapshot& s) {
   time_ = s.time;
   inserted_ = s.inserted;
   advancer_force_ = s.advancer_force;
+  stalled_ = s.advancer_stalled;
   command_ = s.command;
   command_point_ = s.command_point;
   contacts_ = s.contacts;

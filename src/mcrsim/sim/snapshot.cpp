@@ -107,6 +107,7 @@ std::string to_bytes(const SimulationSnapshot& s) {
   w.number(s.time);
   w.number(s.inserted);
   w.number(s.advancer_force);
+  w.integer(s.advancer_stalled ? 1 : 0);
   w.vector(s.command.field);
   w.number(s.command.insertion_speed);
   w.integer(s.command.insertion ? 1 : 0);
@@ -146,6 +147,7 @@ SimulationSnapshot snapshot_from_bytes(std::string_view bytes) {
   s.time = r.number();
   s.inserted = r.number();
   s.advancer_force = r.number();
+  s.advancer_stalled = r.integer() != 0;
   s.command.field = r.vector();
   s.command.insertion_speed = r.number();
   const bool has_insertion = r.integer() != 0;
