@@ -3,7 +3,7 @@
 # Used by the README's commands and by .ci/run; safe to run again.
 set -euo pipefail
 packages=(
-  build-essential cmake ninja-build pkg-config ccache
+  build-essential cmake ninja-build pkg-config ccache clang-format clang-tidy
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libassimp-dev libceres-dev libopencv-dev
@@ -11,7 +11,7 @@ packages=(
   python3 python3-numpy python3-matplotlib
   libopenmpi-dev openmpi-bin
   python3-dev pybind11-dev python3-pytest
-  libboost-dev libboost-system-dev nodejs npm chromium
+  libboost-dev libboost-system-dev chromium
 )
 # The ROS 1 bridge (`mcrsim ros`, built when these are found) and its test against a real roscore: roscpp and
 # the message packages to build; roscore (python3-roslaunch), rosout, rospy and the Python messages for the test
@@ -26,6 +26,12 @@ packages+=(
 # without a display). Not needed to build or test.
 if [ "${1:-}" = "--rviz" ]; then
   packages+=(rviz xvfb imagemagick)
+fi
+# Node.js and npm build the page of `mcrsim serve` (three.js and esbuild from web/package-lock.json). A machine that
+# already has them (e.g. a Node.js distribution whose nodejs package carries its own npm, which conflicts with
+# Debian's npm) keeps its own.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  packages+=(nodejs npm)
 fi
 missing=()
 for p in "${packages[@]}"; do

@@ -255,10 +255,10 @@ def rank_of(pid):
 
 def case_dead_rank_fails_the_job(args, work):
     write_inputs(work)
-    # Long designs (each a few seconds), so that rank 1 is killed in the middle of one.
+    # Long designs (each tens of seconds on an idle machine), so that rank 1 is killed in the middle of one.
     command = mpirun(args, 2) + [args.mcrsim, "sweep", str(work / "scene.yaml"),
                                  "--set", "instrument.segments[1].length=0.014,0.024,0.034,0.044",
-                                 "--inputs", str(work / "inputs.csv"), "--duration", "60", "--no-plot", "--quiet",
+                                 "--inputs", str(work / "inputs.csv"), "--duration", "3000", "--no-plot", "--quiet",
                                  "--out", str(work / "out")]
     process = start(command, env=mpi_environment())
     victim = None
