@@ -16,6 +16,7 @@
 
 #include "mcrsim/anatomy/mesh_export.hpp"
 #include "mcrsim/core/error.hpp"
+#include "mcrsim/core/parallel_for.hpp"
 #include "mcrsim/scene/environment.hpp"
 #include "mcrsim/scene/scene.hpp"
 #include "mcrsim/soak/random_vessel.hpp"
@@ -36,28 +37,9 @@ int thread_count(int jobs) {
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
-// Runs body(0 .. count-1) on `jobs` threads; the first exception thrown is rethrown once all have stopped.
-void parallel_for(long count, int jobs, const std::function<void(long)>& body) {
-  std::atomic<long> next{0};
-  std::exception_ptr failure;
-  std::mutex mutex;
-  const auto work = [&] {
-    for (long i = next++; i < count; i = next++) {
-      try {
-        body(i);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
-        next = count;
-      }
-    }
-  };
-  std::vector<std::thread> threads;
-  const long n = std::min<long>(count, thread_count(jobs));
-  for (long t = 1; t < n; ++t) threads.emplace_back(work);
-  work();
-  for (std::thread& t : threads) t.join();
-  if (failure) std::rethrow_exception(failure);
+// body(0 .. count-1) on `jobs` threads (0: every core) through the project's one parallel loop.
+void for_each_episode(long count, int jobs, const std::function<void(long)>& body) {
+  parallel_for(static_cast<std::size_t>(count), thread_count(jobs), [&](std::size_t i) { body(static_cast<long>(i)); });
 }
 
 void write_text(const fs::path& path, const std::string& text) {
@@ -108,9 +90,9 @@ std::string vessel_yaml(const std::string& name, const RandomVessel& v) {
     << "contact: {alarm_distance: " << number(v.alarm_distance) << "}\n"
     << "instrument:\n"
     << "  preset: " << v.preset << "\n"
-    << "  base: {position: [" << number(e.position.x()) << ", " << number(e.position.y()) << ", " << number(e.position.z())
-    << "], orientation: [" << number(q.x()) << ", " << number(q.y()) << ", " << number(q.z()) << ", " << number(q.w())
-    << "]}\n"
+    << "  base: {position: [" << number(e.position.x()) << ", " << number(e.position.y()) << ", "
+    << number(e.position.z()) << "], orientation: [" << number(q.x()) << ", " << number(q.y()) << ", " << number(q.z())
+    << ", " << number(q.w()) << "]}\n"
     << "  insertion: " << number(v.insertion) << "\n"
     << "environment:\n"
     << "  - {mesh: " << name << ".stl}\n";
@@ -154,7 +136,7 @@ std::vector<SceneSlot> prepare_slots(const SoakSettings& settings) {
 
   // Random vessels, each from its own seed.
   std::vector<SceneSlot> vessels(static_cast<std::size_t>(std::max(settings.random_vessels, 0)));
-  parallel_for(static_cast<long>(vessels.size()), settings.jobs, [&](long k) {
+  for_each_episode(static_cast<long>(vessels.size()), settings.jobs, [&](long k) {
     Random random(episode_seed(settings.seed, -1 - k));
     const RandomVessel v = random_vessel(random);
     SceneSlot& slot = vessels[static_cast<std::size_t>(k)];
@@ -176,14 +158,15 @@ std::vector<SceneSlot> prepare_slots(const SoakSettings& settings) {
   }
   std::vector<std::string> names;
   for (const Scene& s : scenes) {
-    if (!s.anatomy.empty() && std::find(names.begin(), names.end(), s.anatomy) == names.end()) names.push_back(s.anatomy);
+    if (!s.anatomy.empty() && std::find(names.begin(), names.end(), s.anatomy) == names.end())
+      names.push_back(s.anatomy);
   }
   std::vector<std::shared_ptr<const anatomy::Anatomy>> generated(names.size());
-  parallel_for(static_cast<long>(names.size()), settings.jobs, [&](long i) {
+  for_each_episode(static_cast<long>(names.size()), settings.jobs, [&](long i) {
     generated[static_cast<std::size_t>(i)] =
         std::make_shared<const anatomy::Anatomy>(anatomy::generate(names[static_cast<std::size_t>(i)]));
   });
-  parallel_for(static_cast<long>(slots.size()), settings.jobs, [&](long i) {
+  for_each_episode(static_cast<long>(slots.size()), settings.jobs, [&](long i) {
     SceneSlot& slot = slots[static_cast<std::size_t>(i)];
     const Scene& scene = scenes[static_cast<std::size_t>(i)];
     if (!scene.anatomy.empty()) {
@@ -211,13 +194,14 @@ SoakReport run_soak(const SoakSettings& settings, const SoakProgress& progress) 
   fs::remove_all(settings.out / "work");
   report.slots = prepare_slots(settings);
   if (report.slots.empty()) {
-    throw InputError("--scenes", settings.scenes.string(), "at least one scene (or --random-vessels > 0) matching --only");
+    throw InputError("--scenes", settings.scenes.string(),
+                     "at least one scene (or --random-vessels > 0) matching --only");
   }
 
   report.episodes.resize(static_cast<std::size_t>(settings.episodes));
   std::mutex mutex;
   long done = 0, failed = 0;
-  parallel_for(settings.episodes, settings.jobs, [&](long i) {
+  for_each_episode(settings.episodes, settings.jobs, [&](long i) {
     const std::uint64_t seed = episode_seed(settings.seed, i);
     const SceneSlot& slot = report.slots[Random(seed).next() % report.slots.size()];
     const fs::path folder = settings.out / "work" / std::to_string(i);
@@ -226,9 +210,11 @@ SoakReport run_soak(const SoakSettings& settings, const SoakProgress& progress) 
       result.reproducer = settings.out / "reproducers" / (std::to_string(i) + "-" + slot.name);
       fs::create_directories(result.reproducer.parent_path());
       fs::rename(folder, result.reproducer);
-      nlohmann::json failure = {{"episode", i}, {"seed", seed}, {"scene", slot.name}, {"command", replay_command(result.duration)}};
+      nlohmann::json failure = {
+          {"episode", i}, {"seed", seed}, {"scene", slot.name}, {"command", replay_command(result.duration)}};
       for (const Finding& f : result.findings) {
-        failure["findings"].push_back({{"kind", f.kind}, {"time", f.time}, {"step", f.step}, {"message", f.message}, {"count", f.count}});
+        failure["findings"].push_back(
+            {{"kind", f.kind}, {"time", f.time}, {"step", f.step}, {"message", f.message}, {"count", f.count}});
       }
       write_text(result.reproducer / "failure.json", failure.dump(2) + "\n");
     } else {
@@ -248,19 +234,25 @@ SoakReport run_soak(const SoakSettings& settings, const SoakProgress& progress) 
 }
 
 long SoakReport::failed() const {
-  return static_cast<long>(std::count_if(episodes.begin(), episodes.end(), [](const EpisodeResult& e) { return e.failed(); }));
+  return static_cast<long>(
+      std::count_if(episodes.begin(), episodes.end(), [](const EpisodeResult& e) { return e.failed(); }));
 }
 
 nlohmann::json SoakReport::to_json() const { return to_json(true); }
 
 nlohmann::json SoakReport::to_json(bool timings) const {
   nlohmann::json j;
-  const char* injection = settings.episode.injection == Injection::flipped_walls ? "flipped_walls"
-                          : settings.episode.injection == Injection::zero_friction ? "zero_friction" : "none";
-  j["settings"] = {{"episodes", settings.episodes}, {"seed", settings.seed},
-                   {"duration", settings.episode.duration}, {"budget", settings.episode.budget},
-                   {"random_vessels", settings.random_vessels}, {"scenes", settings.scenes.string()},
-                   {"only", settings.only}, {"injection", injection}};
+  const char* injection = settings.episode.injection == Injection::flipped_walls   ? "flipped_walls"
+                          : settings.episode.injection == Injection::zero_friction ? "zero_friction"
+                                                                                   : "none";
+  j["settings"] = {{"episodes", settings.episodes},
+                   {"seed", settings.seed},
+                   {"duration", settings.episode.duration},
+                   {"budget", settings.episode.budget},
+                   {"random_vessels", settings.random_vessels},
+                   {"scenes", settings.scenes.string()},
+                   {"only", settings.only},
+                   {"injection", injection}};
   if (timings) {
     j["settings"]["jobs"] = thread_count(settings.jobs);
     j["wall_time"] = wall_time;
@@ -271,7 +263,8 @@ nlohmann::json SoakReport::to_json(bool timings) const {
   for (const std::string& k : failure_kinds()) counts[k] = 0;
   nlohmann::json per_scene = nlohmann::json::object();
   for (const SceneSlot& s : slots) {
-    per_scene[s.name] = {{"episodes", 0}, {"failed", 0}, {"steps", 0}, {"simulated_time", 0.0}, {"kinds", nlohmann::json::object()}};
+    per_scene[s.name] = {
+        {"episodes", 0}, {"failed", 0}, {"steps", 0}, {"simulated_time", 0.0}, {"kinds", nlohmann::json::object()}};
   }
   nlohmann::json failures = nlohmann::json::array();
   nlohmann::json list = nlohmann::json::array();
@@ -280,9 +273,14 @@ nlohmann::json SoakReport::to_json(bool timings) const {
     scene["episodes"] = scene["episodes"].get<long>() + 1;
     scene["steps"] = scene["steps"].get<long>() + e.steps;
     scene["simulated_time"] = scene["simulated_time"].get<double>() + e.simulated_time;
-    nlohmann::json entry = {{"episode", e.index}, {"seed", e.seed}, {"scene", e.scene}, {"steps", e.steps},
-                            {"simulated_time", e.simulated_time}, {"contact_records", e.contact_records},
-                            {"max_contact_force", e.max_contact_force}, {"workspace_warnings", e.workspace_warnings},
+    nlohmann::json entry = {{"episode", e.index},
+                            {"seed", e.seed},
+                            {"scene", e.scene},
+                            {"steps", e.steps},
+                            {"simulated_time", e.simulated_time},
+                            {"contact_records", e.contact_records},
+                            {"max_contact_force", e.max_contact_force},
+                            {"workspace_warnings", e.workspace_warnings},
                             {"final_tip", {e.final_tip.x(), e.final_tip.y(), e.final_tip.z()}},
                             {"failures", nlohmann::json::array()}};
     if (timings) entry["wall_time"] = e.wall_time;
@@ -292,9 +290,16 @@ nlohmann::json SoakReport::to_json(bool timings) const {
       nlohmann::json& kinds = scene["kinds"];
       kinds[f.kind] = kinds.value(f.kind, 0L) + 1;
       entry["failures"].push_back(f.kind);
-      failures.push_back({{"episode", e.index}, {"seed", e.seed}, {"scene", e.scene}, {"kind", f.kind}, {"time", f.time},
-                          {"step", f.step}, {"count", f.count}, {"message", f.message},
-                          {"reproducer", e.reproducer.string()}, {"command", replay_command(e.duration)}});
+      failures.push_back({{"episode", e.index},
+                          {"seed", e.seed},
+                          {"scene", e.scene},
+                          {"kind", f.kind},
+                          {"time", f.time},
+                          {"step", f.step},
+                          {"count", f.count},
+                          {"message", f.message},
+                          {"reproducer", e.reproducer.string()},
+                          {"command", replay_command(e.duration)}});
     }
     list.push_back(std::move(entry));
   }
@@ -309,18 +314,20 @@ std::string SoakReport::summary() const {
   std::ostringstream s;
   long steps = 0;
   for (const EpisodeResult& e : episodes) steps += e.steps;
-  s << "soak: " << episodes.size() << " episodes of " << settings.episode.duration << " s (seed " << settings.seed << ") over "
-    << slots.size() << " scenes, " << steps << " steps in " << wall_time << " s on " << thread_count(settings.jobs)
-    << " threads: " << failed() << " failed\n";
+  s << "soak: " << episodes.size() << " episodes of " << settings.episode.duration << " s (seed " << settings.seed
+    << ") over " << slots.size() << " scenes, " << steps << " steps in " << wall_time << " s on "
+    << thread_count(settings.jobs) << " threads: " << failed() << " failed\n";
   std::map<std::string, long> counts;
   for (const EpisodeResult& e : episodes)
     for (const Finding& f : e.findings) ++counts[f.kind];
   s << "episodes per kind of failure:";
-  for (const std::string& k : failure_kinds()) s << " " << k << " " << counts[k] << (k == failure_kinds().back() ? "\n" : ",");
+  for (const std::string& k : failure_kinds())
+    s << " " << k << " " << counts[k] << (k == failure_kinds().back() ? "\n" : ",");
   std::size_t width = 5;
   for (const SceneSlot& slot : slots) width = std::max(width, slot.name.size());
   char line[512];
-  std::snprintf(line, sizeof line, "%-*s %8s %6s  %s\n", static_cast<int>(width), "scene", "episodes", "failed", "by kind");
+  std::snprintf(line, sizeof line, "%-*s %8s %6s  %s\n", static_cast<int>(width), "scene", "episodes", "failed",
+                "by kind");
   s << line;
   for (const SceneSlot& slot : slots) {
     long n = 0, f = 0;
@@ -333,7 +340,8 @@ std::string SoakReport::summary() const {
     }
     std::string by;
     for (const auto& [k, c] : kinds) by += (by.empty() ? "" : ", ") + k + " " + std::to_string(c);
-    std::snprintf(line, sizeof line, "%-*s %8ld %6ld  %s\n", static_cast<int>(width), slot.name.c_str(), n, f, by.c_str());
+    std::snprintf(line, sizeof line, "%-*s %8ld %6ld  %s\n", static_cast<int>(width), slot.name.c_str(), n, f,
+                  by.c_str());
     s << line;
   }
   long listed = 0;
@@ -345,8 +353,8 @@ std::string SoakReport::summary() const {
       break;
     }
     const Finding& f = e.findings.front();
-    s << "  " << e.index << ", seed " << e.seed << ", " << e.scene << ": " << f.kind << " at t = " << f.time << " s: "
-      << f.message << "; " << e.reproducer.string() << "\n";
+    s << "  " << e.index << ", seed " << e.seed << ", " << e.scene << ": " << f.kind << " at t = " << f.time
+      << " s: " << f.message << "; " << e.reproducer.string() << "\n";
   }
   return s.str();
 }
