@@ -42,7 +42,8 @@ Outcome replay(const std::string& file) {
         const auto u = static_cast<std::size_t>(i);
         if (sim.rod().arc_length[u] <= outside + 1e-9) continue;
         const double radius = sim.rod().elements[std::min<std::size_t>(u, sim.rod().elements.size() - 1)].outer_radius;
-        out.worst_gap = std::min(out.worst_gap, (mesh.closest_point(sim.state().position[u]).signed_distance - radius) / radius);
+        out.worst_gap =
+            std::min(out.worst_gap, (mesh.closest_point(sim.state().position[u]).signed_distance - radius) / radius);
       }
     }
     out.finished = true;
@@ -55,22 +56,41 @@ Outcome replay(const std::string& file) {
   return out;
 }
 
+// Bounds about twice what the recorded navigations measure (docs/validation.md): the latest time the target may
+// first be reached, the deepest a node's surface may sit behind a wall (radii; contact itself is gap 0), and the
+// largest single contact force. The stiff ICA guidewire (20 GPa, mu 0.3) pushed through the siphon carries
+// newtons, the catheters millinewtons.
+struct Expected {
+  double latest_reach;  // s
+  double deepest_gap;   // radii
+  double max_force;     // N
+};
+
+Expected expected(const std::string& scene) {
+  if (scene == "planar_calibration.yaml") return {6.5, -0.05, 1e-3};     // measured 6.00 s, in free space, no contact
+  if (scene == "planar_vasculature.yaml") return {12.5, -0.05, 3.5e-3};  // 11.46 s, +0.021, 1.7 mN
+  if (scene == "planar_freeform.yaml") return {16.5, -0.05, 8e-3};       // 15.14 s, -0.000, 3.9 mN
+  if (scene == "aortic_arch_short.yaml") return {18.0, -0.06, 0.025};    // 16.54 s, -0.028, 12.1 mN
+  if (scene == "aortic_arch_medium.yaml") return {17.5, -0.05, 0.017};   // 16.14 s, -0.002, 8.3 mN
+  if (scene == "aortic_arch_long.yaml") return {17.5, -0.05, 0.019};     // 15.92 s, -0.000, 9.2 mN
+  if (scene == "ica_aneurysm_medium.yaml") return {19.0, -0.1, 17.0};    // 17.54 s, -0.047, 8.3 N
+  ADD_FAILURE() << "no expectations for " << scene;
+  return {0.0, 0.0, 0.0};
+}
+
 class ShippedScenario : public testing::TestWithParam<std::string> {};
 
 TEST_P(ShippedScenario, AchievesItsTaskInsideTheAnatomy) {
   const Outcome o = replay(GetParam());
   std::printf("%s: target first reached at %.2f s, worst surface gap %.3f radii, max contact force %.4f N\n",
               GetParam().c_str(), o.first_reached, o.worst_gap, o.max_contact_force);
+  const Expected e = expected(GetParam());
   EXPECT_TRUE(o.finished);
   EXPECT_TRUE(o.reached) << GetParam() << ": the tip is not in the target at the end";
   EXPECT_GT(o.first_reached, 0.0);
-  // Nodes sit at the wall in contact (gap 0); a node through the wall by more than half its radius is an escape.
-  EXPECT_GT(o.worst_gap, -0.5) << GetParam();
-  // Catheter contact forces are millinewtons to a few tenths of a newton; more is a blow-up. The stiff ICA
-  // guidewire (20 GPa, mu 0.3) pushed through the siphon shows single-step spikes of several newtons
-  // (docs/validation.md), so its bound is looser.
-  const bool guidewire = GetParam().rfind("ica_", 0) == 0;
-  EXPECT_LT(o.max_contact_force, guidewire ? 20.0 : 1.0) << GetParam();
+  EXPECT_LT(o.first_reached, e.latest_reach) << GetParam();
+  EXPECT_GT(o.worst_gap, e.deepest_gap) << GetParam();
+  EXPECT_LT(o.max_contact_force, e.max_force) << GetParam();
 }
 
 std::string scene_name(const testing::TestParamInfo<std::string>& p) { return p.param.substr(0, p.param.find('.')); }
