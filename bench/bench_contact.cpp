@@ -93,8 +93,7 @@ void BM_ProximityPlanarPhantom(benchmark::State& state) {
   // gentle wave, 2 mm segments; probes every 1 mm, alarm 1 mm. The mesh is the obstacles' walls
   // (the plane is kept by the scene), so the candidates are the obstacles the rod passes.
   std::vector<Eigen::Vector3d> nodes;
-  for (int i = 0; i <= 65; ++i)
-    nodes.emplace_back(-0.040 + 0.002 * i, 0.010 + 0.004 * std::sin(0.15 * i), 0.002);
+  for (int i = 0; i <= 65; ++i) nodes.emplace_back(-0.040 + 0.002 * i, 0.010 + 0.004 * std::sin(0.15 * i), 0.002);
   ProximityOptions options;
   options.alarm_distance = 0.001;
   options.max_sample_spacing = 0.001;

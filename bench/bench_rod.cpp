@@ -40,7 +40,8 @@ void BM_RodStep(benchmark::State& state) {
     iterations += stepper.step(s, 0.02, field, loads).iterations;
   }
   state.counters["nodes"] = static_cast<double>(rod.nodes());
-  state.counters["newton_iterations"] = benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
+  state.counters["newton_iterations"] =
+      benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
   state.counters["node_steps_per_second"] =
       benchmark::Counter(static_cast<double>(rod.nodes()), benchmark::Counter::kIsIterationInvariantRate);
 }

@@ -40,8 +40,8 @@ std::filesystem::path shared_meshes() {
 }
 
 // A scene given as YAML text, its inputs as CSV rows (t, bx, by, bz, insertion_speed), replayed to `warm_up`.
-std::unique_ptr<mcrsim::Simulation> warmed_text(const std::string& name, const std::string& yaml, const std::string& rows,
-                                                double warm_up) {
+std::unique_ptr<mcrsim::Simulation> warmed_text(const std::string& name, const std::string& yaml,
+                                                const std::string& rows, double warm_up) {
   const std::filesystem::path inputs = mcrsim::test::temp_file(name + ".csv");
   std::ofstream(inputs) << "t,bx,by,bz,insertion_speed\n" << rows;
   const mcrsim::Scene scene = mcrsim::parse_scene(mcrsim::YamlReader::from_string(yaml, name + ".yaml"), ".");
@@ -52,7 +52,8 @@ std::unique_ptr<mcrsim::Simulation> warmed_text(const std::string& name, const s
 }
 
 void time_steps(benchmark::State& state, mcrsim::Simulation* sim) {
-  const long contacts0 = sim->totals().contacts, newton0 = sim->totals().newton_iterations, steps0 = sim->totals().steps;
+  const long contacts0 = sim->totals().contacts, newton0 = sim->totals().newton_iterations,
+             steps0 = sim->totals().steps;
   const long sub0 = sim->totals().substeps;
   for (auto _ : state) sim->step();
   const double steps = static_cast<double>(sim->totals().steps - steps0);
@@ -83,7 +84,8 @@ BENCHMARK(BM_StepCarotidSiphon)->Unit(benchmark::kMicrosecond)->Iterations(400);
 // buckling over the arch against several walls in its second half.
 void BM_StepSharedAorta(benchmark::State& state) {
   const auto mesh = shared_meshes() / "J2-Naviworks.stl";
-  if (!std::filesystem::exists(mesh)) return state.SkipWithError(("needs " + mesh.string() + " (../shared is absent)").c_str());
+  if (!std::filesystem::exists(mesh))
+    return state.SkipWithError(("needs " + mesh.string() + " (../shared is absent)").c_str());
   const auto sim = warmed_text("shared_aorta", mcrsim::test::shared_aorta_scene(mesh.string(), "aa_medium"),
                                mcrsim::test::shared_aorta_inputs(), 0.0);
   time_steps(state, sim.get());
@@ -95,7 +97,8 @@ BENCHMARK(BM_StepSharedAorta)->Unit(benchmark::kMicrosecond)->Iterations(1500);
 // planar contact test: the whole 30 s run among the posts.
 void BM_StepSharedPlanarPhantom(benchmark::State& state) {
   const auto mesh = shared_meshes() / "flat_model_circles.stl";
-  if (!std::filesystem::exists(mesh)) return state.SkipWithError(("needs " + mesh.string() + " (../shared is absent)").c_str());
+  if (!std::filesystem::exists(mesh))
+    return state.SkipWithError(("needs " + mesh.string() + " (../shared is absent)").c_str());
   const auto sim = warmed_text("shared_planar", mcrsim::test::shared_planar_scene(mesh.string()),
                                mcrsim::test::shared_planar_inputs(), 0.0);
   time_steps(state, sim.get());

@@ -11,9 +11,9 @@ namespace mcrsim::ros_bridge {
 
 struct BridgeOptions {
   std::filesystem::path scene;
-  double rate = 30.0;                    // Hz, publishing
-  std::filesystem::path out = "out/ros"; // recording folder
-  double duration = 0.0;                 // s of simulated time after which the node stops; 0: until shut down
+  double rate = 30.0;                             // Hz, publishing
+  std::filesystem::path out = "out/ros";          // recording folder
+  double duration = 0.0;                          // s of simulated time after which the node stops; 0: until shut down
   std::map<std::string, std::string> remappings;  // ROS arguments (name:=value), for ros::init
 };
 

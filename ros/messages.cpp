@@ -98,7 +98,8 @@ std_msgs::Float64MultiArray currents_message(const Snapshot& s) {
 }
 
 std_msgs::Float64MultiArray advancer_message(const Snapshot& s) {
-  return array("t,inserted_length,advancer_force,insertion_speed", {s.time, s.inserted_length, s.advancer_force, s.insertion_speed});
+  return array("t,inserted_length,advancer_force,insertion_speed",
+               {s.time, s.inserted_length, s.advancer_force, s.insertion_speed});
 }
 
 std_msgs::Float64 contact_force_message(const Snapshot& s) {
@@ -107,7 +108,8 @@ std_msgs::Float64 contact_force_message(const Snapshot& s) {
   return out;
 }
 
-geometry_msgs::TransformStamped transform_message(const Placement& pose, const std::string& child, const ros::Time& stamp) {
+geometry_msgs::TransformStamped transform_message(const Placement& pose, const std::string& child,
+                                                  const ros::Time& stamp) {
   geometry_msgs::TransformStamped out;
   out.header.frame_id = world_frame;
   out.header.stamp = stamp;

@@ -28,7 +28,8 @@ std_msgs::Float64MultiArray currents_message(const Snapshot& s);
 std_msgs::Float64MultiArray advancer_message(const Snapshot& s);
 // Sum of the contact forces' magnitudes on the instrument, N.
 std_msgs::Float64 contact_force_message(const Snapshot& s);
-geometry_msgs::TransformStamped transform_message(const Placement& pose, const std::string& child, const ros::Time& stamp);
+geometry_msgs::TransformStamped transform_message(const Placement& pose, const std::string& child,
+                                                  const ros::Time& stamp);
 
 // Markers that do not move: the anatomy (every triangle of the environment) and the coils of a coil system.
 visualization_msgs::MarkerArray static_markers(const SceneView& view, const ros::Time& stamp);

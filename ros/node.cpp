@@ -22,7 +22,8 @@
 
 namespace mcrsim::ros_bridge {
 
-std::map<std::string, std::string> ros_remappings(const std::vector<std::string>& args, std::vector<std::string>& rest) {
+std::map<std::string, std::string> ros_remappings(const std::vector<std::string>& args,
+                                                  std::vector<std::string>& rest) {
   std::map<std::string, std::string> out;
   for (const std::string& a : args) {
     const auto split = a.find(":=");
@@ -73,9 +74,12 @@ class BridgeNode {
     pnh_.param("field_grid/size", grid_.size, grid_.size);
     pnh_.param("field_grid/points", grid_.points, grid_.points);
     pnh_.param("field_grid/arrow_scale", grid_.arrow_scale, grid_.arrow_scale);
-    if (!(grid_.size > 0.0 && grid_.size < 10.0)) throw InputError("ROS parameter", "~field_grid/size", "expected an edge length in metres, 0 .. 10");
-    if (grid_.points < 1 || grid_.points > 50) throw InputError("ROS parameter", "~field_grid/points", "expected 1 .. 50 arrows per edge");
-    if (!(grid_.arrow_scale > 0.0 && grid_.arrow_scale < 1e3)) throw InputError("ROS parameter", "~field_grid/arrow_scale", "expected metres of arrow per tesla, 0 .. 1000");
+    if (!(grid_.size > 0.0 && grid_.size < 10.0))
+      throw InputError("ROS parameter", "~field_grid/size", "expected an edge length in metres, 0 .. 10");
+    if (grid_.points < 1 || grid_.points > 50)
+      throw InputError("ROS parameter", "~field_grid/points", "expected 1 .. 50 arrows per edge");
+    if (!(grid_.arrow_scale > 0.0 && grid_.arrow_scale < 1e3))
+      throw InputError("ROS parameter", "~field_grid/arrow_scale", "expected metres of arrow per tesla, 0 .. 1000");
     grid_.u = mapping_.up_direction;
     grid_.v = mapping_.left_direction;
     reset_commands();
@@ -111,7 +115,8 @@ class BridgeNode {
       Clock::time_point now = Clock::now();
       // 1. The steps that are due: simulated time since the anchor catches up with wall time since the anchor.
       try {
-        while (!paused_ && ros::ok() && session_ && session_->time() - sim_anchor_ + dt <= seconds(now - wall_anchor_) + 1e-9) {
+        while (!paused_ && ros::ok() && session_ &&
+               session_->time() - sim_anchor_ + dt <= seconds(now - wall_anchor_) + 1e-9) {
           if (max_steps >= 0 && session_->steps() >= max_steps) break;
           step();
           ros::spinOnce();  // commands that arrived during the step apply at the next boundary
@@ -138,7 +143,8 @@ class BridgeNode {
       }
       // 3. Sleep until the next step or publication.
       const Clock::time_point next_step =
-          wall_anchor_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(session_->time() - sim_anchor_ + dt));
+          wall_anchor_ + std::chrono::duration_cast<Clock::duration>(
+                             std::chrono::duration<double>(session_->time() - sim_anchor_ + dt));
       const Clock::time_point wake = paused_ ? next_publish : std::min(next_step, next_publish);
       const Clock::time_point limit = Clock::now() + std::chrono::milliseconds(5);  // callbacks stay responsive
       std::this_thread::sleep_until(std::min(wake, limit));
@@ -280,10 +286,12 @@ class BridgeNode {
     const double rtf_paced = wall > 0 ? simulated_ / wall : 0.0;
     const double rtf_compute = compute_ > 0 ? simulated_ / compute_ : 0.0;
     std::printf(
-        "mcrsim ros: %ld steps, %.2f s simulated in %.2f s wall, pauses left out (real-time factor %.3f); stepping took %.3f s "
+        "mcrsim ros: %ld steps, %.2f s simulated in %.2f s wall, pauses left out (real-time factor %.3f); stepping "
+        "took %.3f s "
         "(%.1f times real time, %.0f steps/s); %ld publications (%.1f Hz)\n",
-        steps_, simulated_, wall, rtf_paced, compute_, rtf_compute, compute_ > 0 ? static_cast<double>(steps_) / compute_ : 0.0,
-        publications_, total > 0 ? static_cast<double>(publications_) / total : 0.0);
+        steps_, simulated_, wall, rtf_paced, compute_, rtf_compute,
+        compute_ > 0 ? static_cast<double>(steps_) / compute_ : 0.0, publications_,
+        total > 0 ? static_cast<double>(publications_) / total : 0.0);
     std::printf("replay: mcrsim run %s --inputs %s --duration %s --out DIR\n", options_.scene.c_str(),
                 (options_.out / "inputs_applied.csv").c_str(), fmt::format("{}", session_->time()).c_str());
     std::fflush(stdout);
@@ -303,7 +311,7 @@ class BridgeNode {
   double paused_for_ = 0.0;  // s of wall time spent paused
   Clock::time_point session_start_;
   double session_paused_from_ = 0.0;  // paused_for_ when the session started
-  std::string failed_;  // why a reset could not start a new session
+  std::string failed_;                // why a reset could not start a new session
   double sim_anchor_ = 0.0;
   double compute_ = 0.0, simulated_ = 0.0;
   long steps_ = 0, publications_ = 0;
@@ -320,7 +328,8 @@ int run_bridge(const BridgeOptions& options) {
   check_scene(options.scene);  // a bad scene is reported before anything else
   ros::init(options.remappings, "mcrsim");
   if (!ros::master::check()) {
-    std::fprintf(stderr, "error: no ROS master at %s (start roscore, or set ROS_MASTER_URI)\n", ros::master::getURI().c_str());
+    std::fprintf(stderr, "error: no ROS master at %s (start roscore, or set ROS_MASTER_URI)\n",
+                 ros::master::getURI().c_str());
     return 2;
   }
   BridgeNode node(options);

@@ -18,7 +18,9 @@ namespace {
 // -0 becomes +0: an inputs file's interpolation returns +0 for it, so the replay applies +0.
 double canonical(double x) { return x + 0.0; }
 
-const CurrentDrivenEmns* current_driven(const Simulation& sim) { return dynamic_cast<const CurrentDrivenEmns*>(&sim.emns()); }
+const CurrentDrivenEmns* current_driven(const Simulation& sim) {
+  return dynamic_cast<const CurrentDrivenEmns*>(&sim.emns());
+}
 }  // namespace
 
 struct Session::Impl {
@@ -31,11 +33,13 @@ struct Session::Impl {
 
 void check_scene(const std::filesystem::path& scene) { load_scene(scene); }
 
-Session::Session(const std::filesystem::path& scene, const std::filesystem::path& out) : impl_(std::make_unique<Impl>()) {
+Session::Session(const std::filesystem::path& scene, const std::filesystem::path& out)
+    : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.scene = load_scene(scene);
   if (!s.scene.anatomy.empty()) s.generated = anatomy::generate(s.scene.anatomy);
-  s.sim = std::make_unique<Simulation>(s.scene, InputSchedule::constant(s.scene.initial_field), s.generated ? &*s.generated : nullptr);
+  s.sim = std::make_unique<Simulation>(s.scene, InputSchedule::constant(s.scene.initial_field),
+                                       s.generated ? &*s.generated : nullptr);
   const CurrentDrivenEmns* e = current_driven(*s.sim);
   s.p0 = e ? e->settings().center : Eigen::Vector3d::Zero();
   s.recorder = std::make_unique<RunRecorder>(out, s.scene.shape_every);
@@ -65,7 +69,8 @@ Snapshot Session::snapshot(const FieldGrid& grid) const {
   out.time = sim.time();
   out.positions = state.position;
   out.orientations = state.orientation;
-  for (const ElementProperties& e : rod.elements) out.outer_diameter = std::max(out.outer_diameter, 2.0 * e.outer_radius);
+  for (const ElementProperties& e : rod.elements)
+    out.outer_diameter = std::max(out.outer_diameter, 2.0 * e.outer_radius);
   const std::vector<MagnetSpec>& specs = sim.scene().instrument.magnets;
   for (int i = 0; i < rod.magnet_dipoles; ++i) {
     const auto u = static_cast<std::size_t>(i);
@@ -84,7 +89,8 @@ Snapshot Session::snapshot(const FieldGrid& grid) const {
   const double spacing = grid.points > 1 ? grid.size / (grid.points - 1) : 0.0;
   for (int a = 0; a < grid.points; ++a) {
     for (int c = 0; c < grid.points; ++c) {
-      const Eigen::Vector3d p = impl_->p0 + (a * spacing - grid.size / 2) * grid.u + (c * spacing - grid.size / 2) * grid.v;
+      const Eigen::Vector3d p =
+          impl_->p0 + (a * spacing - grid.size / 2) * grid.u + (c * spacing - grid.size / 2) * grid.v;
       out.field_grid.emplace_back(p, sim.emns().sample(p).b);
     }
   }
@@ -106,7 +112,8 @@ SceneView Session::scene_view() const {
     out.emns = {frame.position, frame.orientation};
     if (const auto* coils = dynamic_cast<const CoilSystem*>(&e->model())) {
       for (const Winding& w : coils->coils()) {
-        out.coils.push_back({frame.orientation * w.center + frame.position, frame.orientation * w.axis, w.radius, w.length});
+        out.coils.push_back(
+            {frame.orientation * w.center + frame.position, frame.orientation * w.axis, w.radius, w.length});
       }
     }
   }
@@ -116,6 +123,8 @@ SceneView Session::scene_view() const {
   return out;
 }
 
-void Session::finish(double wall_time, const std::string& error) { impl_->recorder->finish(*impl_->sim, wall_time, error); }
+void Session::finish(double wall_time, const std::string& error) {
+  impl_->recorder->finish(*impl_->sim, wall_time, error);
+}
 
 }  // namespace mcrsim::ros_bridge

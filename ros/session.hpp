@@ -27,22 +27,22 @@ struct FieldGrid {
 };
 
 struct MagnetShape {
-  Placement pose;  // centre; local x along the instrument
+  Placement pose;                       // centre; local x along the instrument
   double length = 0.0, diameter = 0.0;  // m
 };
 
 // The state after the last step, in the world frame, SI units.
 struct Snapshot {
-  double time = 0.0;  // simulated, s
+  double time = 0.0;                             // simulated, s
   std::vector<Eigen::Vector3d> positions;        // every node, proximal to distal
   std::vector<Eigen::Quaterniond> orientations;  // node frames (tangent = local x)
   double outer_diameter = 0.0;                   // m, the instrument's largest
   std::vector<MagnetShape> magnets;
   Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
-  Eigen::Vector3d desired_field = Eigen::Vector3d::Zero();  // the command applied in the last step, T
-  Eigen::Vector3d field_at_p0 = Eigen::Vector3d::Zero();    // what the eMNS makes there, T
-  Eigen::VectorXd currents;                                 // A; empty for an ideal field
-  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> field_grid;  // (point, field there)
+  Eigen::Vector3d desired_field = Eigen::Vector3d::Zero();                    // the command applied in the last step, T
+  Eigen::Vector3d field_at_p0 = Eigen::Vector3d::Zero();                      // what the eMNS makes there, T
+  Eigen::VectorXd currents;                                                   // A; empty for an ideal field
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> field_grid;        // (point, field there)
   double inserted_length = 0.0, advancer_force = 0.0, insertion_speed = 0.0;  // m, N, m/s
   double contact_force = 0.0;  // sum of the contact forces' magnitudes, N
 };
@@ -51,13 +51,13 @@ struct Snapshot {
 struct SceneView {
   struct Coil {
     Eigen::Vector3d center = Eigen::Vector3d::Zero(), axis = Eigen::Vector3d::UnitZ();  // world
-    double radius = 0.0, length = 0.0;  // m
+    double radius = 0.0, length = 0.0;                                                  // m
   };
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> triangles;
   std::vector<Coil> coils;
-  Placement emns;             // the eMNS frame (identity for an ideal field)
-  Placement instrument_base;  // the entry point, local +x = insertion direction
+  Placement emns;                                // the eMNS frame (identity for an ideal field)
+  Placement instrument_base;                     // the entry point, local +x = insertion direction
   Eigen::Vector3d p0 = Eigen::Vector3d::Zero();  // the eMNS's control point (the world origin for an ideal field)
 };
 

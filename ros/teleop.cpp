@@ -9,7 +9,8 @@ namespace mcrsim::ros_bridge {
 std::string check_field_command(const Eigen::Vector3d& b) {
   if (!b.allFinite()) return fmt::format("a finite field in tesla, got [{}, {}, {}]", b.x(), b.y(), b.z());
   if (b.norm() > max_field_command) {
-    return fmt::format("a field in tesla below {} T (SI units: 0.02 for 20 mT), got |b| = {} T", max_field_command, b.norm());
+    return fmt::format("a field in tesla below {} T (SI units: 0.02 for 20 mT), got |b| = {} T", max_field_command,
+                       b.norm());
   }
   return {};
 }
@@ -38,7 +39,8 @@ std::string check_joy_mapping(const JoyMapping& m) {
     return "joy/left_direction: expected a direction orthogonal to joy/up_direction";
   }
   if (!(m.field_magnitude >= 0.0 && m.field_magnitude <= max_field_command)) {
-    return fmt::format("joy/field_magnitude: expected a field in tesla, 0 .. {}, got {}", max_field_command, m.field_magnitude);
+    return fmt::format("joy/field_magnitude: expected a field in tesla, 0 .. {}, got {}", max_field_command,
+                       m.field_magnitude);
   }
   if (!(m.max_speed >= 0.0 && m.max_speed <= max_insertion_speed)) {
     return fmt::format("joy/max_speed: expected a speed in m/s, 0 .. {}, got {}", max_insertion_speed, m.max_speed);
@@ -59,7 +61,8 @@ double JoyTeleop::travel(float value, bool& moved) const {
 }
 
 std::string JoyTeleop::update(const std::vector<float>& axes) {
-  const int needed = std::max({mapping_.field_axis_up, mapping_.field_axis_left, mapping_.insert_axis, mapping_.retract_axis}) + 1;
+  const int needed =
+      std::max({mapping_.field_axis_up, mapping_.field_axis_left, mapping_.insert_axis, mapping_.retract_axis}) + 1;
   if (static_cast<int>(axes.size()) < needed) {
     return fmt::format("a Joy message with at least {} axes for the configured mapping, got {}", needed, axes.size());
   }

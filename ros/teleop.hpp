@@ -20,15 +20,15 @@ std::string check_insertion_speed(double v);
 // Axis numbers of sensor_msgs/Joy and what they do. The defaults are a DualShock 4 on the Linux hid-sony
 // driver: axes 0/1 the left stick (left +1, up +1), 2 L2 and 5 R2 (+1 released, -1 fully pressed).
 struct JoyMapping {
-  int field_axis_up = 1;     // stick forward: the field turns towards `up_direction`
-  int field_axis_left = 0;   // stick left: the field turns towards `left_direction`
-  int insert_axis = 5;       // R2
-  int retract_axis = 2;      // L2
+  int field_axis_up = 1;                                      // stick forward: the field turns towards `up_direction`
+  int field_axis_left = 0;                                    // stick left: the field turns towards `left_direction`
+  int insert_axis = 5;                                        // R2
+  int retract_axis = 2;                                       // L2
   Eigen::Vector3d up_direction = Eigen::Vector3d::UnitX();    // world, unit
   Eigen::Vector3d left_direction = Eigen::Vector3d::UnitY();  // world, unit, orthogonal to up_direction
-  double field_magnitude = 0.02;  // T
-  double max_speed = 0.01;        // m/s at a fully pressed trigger
-  double deadzone = 0.3;          // stick deflection below which the field keeps its direction
+  double field_magnitude = 0.02;                              // T
+  double max_speed = 0.01;                                    // m/s at a fully pressed trigger
+  double deadzone = 0.3;  // stick deflection below which the field keeps its direction
 };
 
 // Empty when the mapping is usable, else the name of the parameter at fault and what was expected.

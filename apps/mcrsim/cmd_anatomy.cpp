@@ -34,9 +34,9 @@ int run_anatomy(const AnatomyArgs& args) {
   anatomy::write_centerline_csv(a.centerlines, dir / (a.name + "_centerline.csv"));
   const auto& p = a.entry.position;
   const auto& q = a.entry.orientation;
-  std::cout << fmt::format("{}: {} vertices, {} triangles; entry [{:.6g}, {:.6g}, {:.6g}] q [{:.6g}, {:.6g}, {:.6g}, {:.6g}]\n",
-                           a.name, a.mesh.vertices.size(), a.mesh.triangles.size(), p.x(), p.y(), p.z(), q.x(), q.y(),
-                           q.z(), q.w());
+  std::cout << fmt::format(
+      "{}: {} vertices, {} triangles; entry [{:.6g}, {:.6g}, {:.6g}] q [{:.6g}, {:.6g}, {:.6g}, {:.6g}]\n", a.name,
+      a.mesh.vertices.size(), a.mesh.triangles.size(), p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
   for (const auto& t : a.targets) {
     const auto r = t.reference_point();
     std::cout << fmt::format("  target {}: near [{:.6g}, {:.6g}, {:.6g}]\n", t.name(), r.x(), r.y(), r.z());
@@ -47,8 +47,10 @@ int run_anatomy(const AnatomyArgs& args) {
 
 Command add_anatomy_command(CLI::App& parent) {
   auto args = std::make_shared<AnatomyArgs>();
-  CLI::App* sub = parent.add_subcommand("anatomy", "Generate an anatomy: wall mesh (STL, OBJ) and centerline CSV, in metres");
-  sub->add_option("name", args->name, "planar_calibration, planar_vasculature, planar_freeform, aortic_arch or ica_aneurysm")
+  CLI::App* sub =
+      parent.add_subcommand("anatomy", "Generate an anatomy: wall mesh (STL, OBJ) and centerline CSV, in metres");
+  sub->add_option("name", args->name,
+                  "planar_calibration, planar_vasculature, planar_freeform, aortic_arch or ica_aneurysm")
       ->required()
       ->check(CLI::IsMember(anatomy::anatomy_names()));
   sub->add_option("--out", args->out, "output directory (created if missing)");

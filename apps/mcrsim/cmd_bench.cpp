@@ -102,10 +102,11 @@ int bench(const BenchOptions& o) {
                              {"real_time_factor", median * scene.time_step}};
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    std::printf("%s: %ld nodes, %ld steps x %d runs: median %.0f steps/s (min %.0f, max %.0f), %.1f us/step, "
-                "%.2f us/(node step), %.2f Newton iterations/step, %.0fx real time; CPU time: median %.0f steps/s\n",
-                scene.name.c_str(), nodes, o.steps, o.repeats, median, rates.front(), rates.back(), us_per_step,
-                us_per_step / static_cast<double>(nodes), iterations, median * scene.time_step, cpu_median);
+    std::printf(
+        "%s: %ld nodes, %ld steps x %d runs: median %.0f steps/s (min %.0f, max %.0f), %.1f us/step, "
+        "%.2f us/(node step), %.2f Newton iterations/step, %.0fx real time; CPU time: median %.0f steps/s\n",
+        scene.name.c_str(), nodes, o.steps, o.repeats, median, rates.front(), rates.back(), us_per_step,
+        us_per_step / static_cast<double>(nodes), iterations, median * scene.time_step, cpu_median);
   }
   return 0;
 }
@@ -115,7 +116,9 @@ Command add_bench_command(CLI::App& parent) {
   CLI::App* cmd = parent.add_subcommand("bench", "Measure simulation steps per second (median of several runs)");
   cmd->add_option("scene", options->scene, "Scene file (default: the paper's validation instrument, rotating 20 mT)");
   cmd->add_option("--steps", options->steps, "Steps per run")->capture_default_str()->check(CLI::Range(1L, 1000000L));
-  cmd->add_option("--repeats", options->repeats, "Runs; the median is reported")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--repeats", options->repeats, "Runs; the median is reported")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   cmd->add_flag("--json", options->json, "Print JSON");
   return {cmd, [options] { return bench(*options); }};
 }

@@ -55,8 +55,7 @@ int run_compare(const CompareArgs& args) {
                              1e3 * result.mean_position_error, deg * result.mean_angle_error);
     for (const auto& w : result.waypoints) {
       std::cout << fmt::format("way-point t = {} s (bin at {:.2f} s): {:.1f} mm, {:.1f} deg\n", w.time,
-                               result.bins[w.bin].simulation_time, 1e3 * w.position_error,
-                               deg * w.angle_error);
+                               result.bins[w.bin].simulation_time, 1e3 * w.position_error, deg * w.angle_error);
     }
   }
 
@@ -74,18 +73,17 @@ int run_compare(const CompareArgs& args) {
 }
 
 Command add_compare_command(CLI::App& parent) {
-  auto* cmd = parent.add_subcommand(
-      "compare", "Table II errors between a tracked experiment and a simulated tip trajectory");
+  auto* cmd =
+      parent.add_subcommand("compare", "Table II errors between a tracked experiment and a simulated tip trajectory");
   auto args = std::make_shared<CompareArgs>();
-  cmd->add_option("--experiment", args->experiment, "tracked tip (t,x,y,ang), a topic dump or a tip.csv")
-      ->required();
-  cmd->add_option("--simulation", args->simulation, "simulated tip: tip.csv, a topic dump or t,x,y,ang")
-      ->required();
+  cmd->add_option("--experiment", args->experiment, "tracked tip (t,x,y,ang), a topic dump or a tip.csv")->required();
+  cmd->add_option("--simulation", args->simulation, "simulated tip: tip.csv, a topic dump or t,x,y,ang")->required();
   cmd->add_option("--window", args->window, "T0,T1: the experiment's time window, s")
       ->delimiter(',')
       ->expected(2)
       ->check(finite_range(-1e6, 1e6));
-  cmd->add_option("--sim-shift", args->sim_shift, "s by which the simulation lags the experiment")->check(finite_range(-1e6, 1e6));
+  cmd->add_option("--sim-shift", args->sim_shift, "s by which the simulation lags the experiment")
+      ->check(finite_range(-1e6, 1e6));
   cmd->add_option("--resample", args->resample, "bin width, s")->capture_default_str()->check(positive(1e6));
   cmd->add_option("--offset", args->offset, "DX,DY added to the experiment's x, y, m")
       ->delimiter(',')

@@ -34,11 +34,14 @@ int run(const ExportOptions& o) {
 
 Command add_export_command(CLI::App& parent) {
   auto options = std::make_shared<ExportOptions>();
-  CLI::App* cmd = parent.add_subcommand("export", "Write a run's shapes (and an anatomy mesh) as VTK .vtp files for ParaView");
+  CLI::App* cmd =
+      parent.add_subcommand("export", "Write a run's shapes (and an anatomy mesh) as VTK .vtp files for ParaView");
   cmd->add_option("run_dir", options->run_dir, "Run folder (with shapes.csv)")->required();
   cmd->add_option("--out", options->out, "Output folder")->required();
   cmd->add_option("--mesh", options->mesh, "Anatomy mesh (STL or OBJ) to export beside the shapes");
-  cmd->add_option("--scale", options->scale, "Mesh unit to metres (0.001 for millimetres)")->capture_default_str()->check(positive(1e3));
+  cmd->add_option("--scale", options->scale, "Mesh unit to metres (0.001 for millimetres)")
+      ->capture_default_str()
+      ->check(positive(1e3));
   cmd->add_flag("--flip-normals", options->flip_normals, "Reverse the mesh's winding");
   return {cmd, [options] { return run(*options); }};
 }

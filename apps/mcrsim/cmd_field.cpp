@@ -76,13 +76,21 @@ Command add_field_command(CLI::App& parent) {
   sub->add_option("--points", options->points, "CSV with columns x,y,z (m)");
   sub->add_option("--out", options->out, "output CSV")->required();
   sub->add_flag("--grid", options->grid, "sample the field b on a grid instead (x,y,z,bx,by,bz)");
-  sub->add_option("--min", options->grid_min, "grid corner x,y,z (m)")->expected(3)->delimiter(',')->check(finite_range(-1e3, 1e3));
-  sub->add_option("--max", options->grid_max, "grid corner x,y,z (m)")->expected(3)->delimiter(',')->check(finite_range(-1e3, 1e3));
+  sub->add_option("--min", options->grid_min, "grid corner x,y,z (m)")
+      ->expected(3)
+      ->delimiter(',')
+      ->check(finite_range(-1e3, 1e3));
+  sub->add_option("--max", options->grid_max, "grid corner x,y,z (m)")
+      ->expected(3)
+      ->delimiter(',')
+      ->check(finite_range(-1e3, 1e3));
   sub->add_option("--count", options->grid_count, "grid points per axis nx,ny,nz (1 = a plane)")
       ->expected(3)
       ->delimiter(',')
       ->check(CLI::Range(1, 100000));
-  sub->add_option("--currents", options->currents, "coil currents (A) for --grid")->delimiter(',')->check(finite_range(-1e6, 1e6));
+  sub->add_option("--currents", options->currents, "coil currents (A) for --grid")
+      ->delimiter(',')
+      ->check(finite_range(-1e6, 1e6));
   sub->add_option("--field", options->field, "desired field (T) at the workspace centre for --grid")
       ->expected(3)
       ->delimiter(',')

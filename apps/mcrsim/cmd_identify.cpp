@@ -82,12 +82,14 @@ int run_identify(const IdentifyArgs& args, const cluster::Session& session) {
 
     const std::vector<FitParameter> parameters = parse_fit_parameters(args.fit, prototype, "--fit");
     if (!args.start.empty() && args.start.size() != parameters.size()) {
-      throw InputError("command line", "--start",
-                       fmt::format("{} values, one per fitted parameter, got {}", parameters.size(), args.start.size()));
+      throw InputError(
+          "command line", "--start",
+          fmt::format("{} values, one per fitted parameter, got {}", parameters.size(), args.start.size()));
     }
     if (!args.bounds.empty() && args.bounds.size() != parameters.size()) {
-      throw InputError("command line", "--bounds",
-                       fmt::format("{} LO:HI pairs, one per fitted parameter, got {}", parameters.size(), args.bounds.size()));
+      throw InputError(
+          "command line", "--bounds",
+          fmt::format("{} LO:HI pairs, one per fitted parameter, got {}", parameters.size(), args.bounds.size()));
     }
     for (std::size_t i = 0; i < parameters.size(); ++i) {
       FitSetup s;
@@ -124,10 +126,10 @@ int run_identify(const IdentifyArgs& args, const cluster::Session& session) {
   const bool terminal = isatty(STDERR_FILENO) != 0;
   if (!args.quiet && session.rank() == 0) {
     options.progress = [terminal](const IdentifyProgress& p) {
-      std::fprintf(stderr, "%sstage %d, %3d %s  objective %.6g  %.2f mm  %.2f deg  [%s]  %ld sims  %.1f s%s", terminal ? "\r\033[K" : "",
-                   p.stage, p.iteration, p.step_accepted ? "  " : "x ", p.objective, 1e3 * p.mean_position_error,
-                   kDegree * p.mean_angle_error, values_text(p.values).c_str(), p.simulations, p.wall_time,
-                   terminal ? "" : "\n");
+      std::fprintf(stderr, "%sstage %d, %3d %s  objective %.6g  %.2f mm  %.2f deg  [%s]  %ld sims  %.1f s%s",
+                   terminal ? "\r\033[K" : "", p.stage, p.iteration, p.step_accepted ? "  " : "x ", p.objective,
+                   1e3 * p.mean_position_error, kDegree * p.mean_angle_error, values_text(p.values).c_str(),
+                   p.simulations, p.wall_time, terminal ? "" : "\n");
       std::fflush(stderr);
     };
   }
@@ -181,12 +183,21 @@ Command add_identify_command(CLI::App& parent) {
                   "instrument.magnets[i].remanence, instrument.magnets[*].remanence, contact.friction, "
                   "instrument.damping.rayleigh_stiffness, instrument.damping.rayleigh_mass ('instrument.' optional)")
       ->required();
-  cmd->add_option("--start", args->start, "Start values, one per parameter (default: the scene's)")->delimiter(',')->check(finite());
+  cmd->add_option("--start", args->start, "Start values, one per parameter (default: the scene's)")
+      ->delimiter(',')
+      ->check(finite());
   cmd->add_option("--bounds", args->bounds, "LO:HI per parameter (default: the admissible range)")->delimiter(',');
-  cmd->add_option("--window", args->window, "T0,T1: the experiment's time window, s")->delimiter(',')->expected(2)->check(finite_range(-1e6, 1e6));
-  cmd->add_option("--sim-shift", args->sim_shift, "s by which the simulation lags the experiment")->check(finite_range(-1e6, 1e6));
+  cmd->add_option("--window", args->window, "T0,T1: the experiment's time window, s")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(finite_range(-1e6, 1e6));
+  cmd->add_option("--sim-shift", args->sim_shift, "s by which the simulation lags the experiment")
+      ->check(finite_range(-1e6, 1e6));
   cmd->add_option("--resample", args->resample, "bin width, s")->capture_default_str()->check(positive(1e6));
-  cmd->add_option("--offset", args->offset, "DX,DY added to the experiment's x, y, m")->delimiter(',')->expected(2)->check(finite_range(-1e3, 1e3));
+  cmd->add_option("--offset", args->offset, "DX,DY added to the experiment's x, y, m")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(finite_range(-1e3, 1e3));
   cmd->add_option("--position-weight", args->position_weight, "weight of the squared position error, per mm^2")
       ->capture_default_str()
       ->check(finite_range(0.0, 1e12));
@@ -196,7 +207,9 @@ Command add_identify_command(CLI::App& parent) {
   cmd->add_option("--jobs,-j", args->jobs, "parallel simulations per MPI rank (0: all hardware threads)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
-  cmd->add_option("--max-iterations", args->max_iterations, "solver iterations")->capture_default_str()->check(CLI::Range(0, 100000));
+  cmd->add_option("--max-iterations", args->max_iterations, "solver iterations")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
   cmd->add_option("--stages", args->stages, "fit on 1..N growing windows, each from the last fit")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));

@@ -36,8 +36,8 @@ cv::Size parse_size(const std::string& text) {
   int w = 0, h = 0;
   char x = 0;
   char rest = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || (x != 'x' && x != 'X') || w < 16 ||
-      h < 16 || w > 16384 || h > 16384) {
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || (x != 'x' && x != 'X') || w < 16 || h < 16 ||
+      w > 16384 || h > 16384) {
     throw InputError("command line", "--size", "expected WxH in pixels, 16 .. 16384 each, got '" + text + "'");
   }
   return {w, h};
@@ -79,7 +79,8 @@ int run_render(const RenderArgs& args) {
 }
 
 Command add_render_command(CLI::App& parent) {
-  auto* cmd = parent.add_subcommand("render", "Top-view frames of a run: phantom, instrument and tip markers (blue at the tip)");
+  auto* cmd = parent.add_subcommand("render",
+                                    "Top-view frames of a run: phantom, instrument and tip markers (blue at the tip)");
   auto args = std::make_shared<RenderArgs>();
   cmd->add_option("RUN_DIR", args->run_dir, "output folder of `mcrsim run` (shapes.csv, tip.csv)")->required();
   cmd->add_option("--out", args->out, "folder of PNG frames, or a video file (.avi, .mp4, .mkv, .mov)")->required();

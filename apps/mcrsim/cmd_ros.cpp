@@ -14,7 +14,9 @@ Command add_ros_command(CLI::App& parent) {
   CLI::App* cmd = parent.add_subcommand(
       "ros", "Run a scene in real time as the ROS 1 node `mcrsim` (topics /mcrsim/*, see docs/ros.md)");
   cmd->add_option("scene", options->scene, "Scene file (YAML)")->required();
-  cmd->add_option("--rate", options->rate, "Publishing rate, Hz")->capture_default_str()->check(CLI::Range(0.1, 1000.0));
+  cmd->add_option("--rate", options->rate, "Publishing rate, Hz")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 1000.0));
   cmd->add_option("--out", options->out, "Recording folder (tip.csv, inputs_applied.csv, ...)")->capture_default_str();
   cmd->add_option("--duration", options->duration, "Stop after this simulated time, s (default: run until shut down)")
       ->check(CLI::Range(0.0, 1e6));
@@ -22,7 +24,9 @@ Command add_ros_command(CLI::App& parent) {
   return {cmd, [options, cmd] {
             std::vector<std::string> rest;
             options->remappings = ros_bridge::ros_remappings(cmd->remaining(), rest);
-            if (!rest.empty()) throw InputError("mcrsim ros", rest.front(), "expected an option of `mcrsim ros --help` or a ROS argument name:=value");
+            if (!rest.empty())
+              throw InputError("mcrsim ros", rest.front(),
+                               "expected an option of `mcrsim ros --help` or a ROS argument name:=value");
             return ros_bridge::run_bridge(*options);
           }};
 }

@@ -35,7 +35,8 @@ struct RunOptions {
 // The autopilot of a task scene: follows the anatomy's centerline to the task's (or the named) target.
 Autopilot make_autopilot(const Scene& scene, const RunOptions& o, const anatomy::Anatomy& a) {
   const std::string target = o.target.empty() ? scene.target : o.target;
-  if (target.empty()) throw InputError(scene.file.string(), "task.target", "a target for --autopilot (or --target NAME)");
+  if (target.empty())
+    throw InputError(scene.file.string(), "task.target", "a target for --autopilot (or --target NAME)");
   AutopilotSettings settings = o.steering;
   settings.planar = scene.anatomy.rfind("planar", 0) == 0;
   try {
@@ -78,8 +79,10 @@ int run(const RunOptions& o) {
   Scene scene = load_scene(o.scene);
   const std::optional<double> asked = o.duration >= 0 ? std::optional<double>(o.duration) : std::nullopt;
   // The autopilot replaces the inputs file: it runs for --duration, else the scene's, else 60 s.
-  const RunPlan plan = o.autopilot ? RunPlan{InputSchedule::constant(scene.initial_field), asked.value_or(scene.duration.value_or(60.0))}
-                                   : plan_run(scene, o.inputs.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.inputs), asked);
+  const RunPlan plan =
+      o.autopilot
+          ? RunPlan{InputSchedule::constant(scene.initial_field), asked.value_or(scene.duration.value_or(60.0))}
+          : plan_run(scene, o.inputs.empty() ? std::nullopt : std::optional<std::filesystem::path>(o.inputs), asked);
   if (o.shape_every > 0) scene.shape_every = o.shape_every;
 
   // The autopilot's anatomy is generated once, for the autopilot and the simulation.
@@ -87,7 +90,8 @@ int run(const RunOptions& o) {
   std::optional<Autopilot> autopilot;
   if (o.autopilot) {
     if (scene.anatomy.empty()) {
-      throw InputError(scene.file.string(), "task.anatomy", "a task with a generated anatomy for --autopilot to follow");
+      throw InputError(scene.file.string(), "task.anatomy",
+                       "a task with a generated anatomy for --autopilot to follow");
     }
     generated = anatomy::generate(scene.anatomy);
     autopilot = make_autopilot(scene, o, *generated);
@@ -98,8 +102,8 @@ int run(const RunOptions& o) {
   ProgressBar progress(!o.quiet && isatty(STDERR_FILENO));
   const RunResult result = run_scene(
       scene, plan.inputs, plan.duration, o.out,
-      [&](double t, double duration, long steps, double wall) { progress.update(t, duration, steps, wall); }, controller,
-      generated ? &*generated : nullptr);
+      [&](double t, double duration, long steps, double wall) { progress.update(t, duration, steps, wall); },
+      controller, generated ? &*generated : nullptr);
   progress.done();
   if (!result.finished()) throw SimulationError(result.error);
   if (!o.quiet) {
@@ -116,24 +120,31 @@ Command add_run_command(CLI::App& parent) {
   CLI::App* cmd = parent.add_subcommand("run", "Simulate a scene and write tip.csv, shapes.csv and summary.json");
   cmd->add_option("scene", options->scene, "Scene file (YAML)")->required();
   cmd->add_option("--inputs", options->inputs, "Inputs CSV (t,bx,by,bz,insertion_speed); overrides the scene's");
-  cmd->add_option("--duration", options->duration, "Simulated time in seconds (default: scene, else inputs)")->check(positive(1e6));
+  cmd->add_option("--duration", options->duration, "Simulated time in seconds (default: scene, else inputs)")
+      ->check(positive(1e6));
   cmd->add_option("--out", options->out, "Output folder")->capture_default_str();
-  cmd->add_option("--shape-every", options->shape_every, "Record the instrument's shape every N steps")->check(CLI::Range(0, 100000000));
+  cmd->add_option("--shape-every", options->shape_every, "Record the instrument's shape every N steps")
+      ->check(CLI::Range(0, 100000000));
   cmd->add_flag("--quiet,-q", options->quiet, "No progress bar or summary line");
   cmd->add_flag("--autopilot", options->autopilot,
                 "Steer along the anatomy's centerline to the task's target instead of replaying inputs; "
                 "inputs_applied.csv is then an inputs file that replays the navigation");
   cmd->add_option("--target", options->target, "Target for --autopilot (default: the scene's task.target)");
   cmd->add_option("--autopilot-speed", options->steering.insertion_speed, "Insertion speed of --autopilot, m/s")
-      ->capture_default_str()->check(finite_range(0.0, 1.0));
+      ->capture_default_str()
+      ->check(finite_range(0.0, 1.0));
   cmd->add_option("--autopilot-field", options->steering.field, "Field magnitude of --autopilot, T")
-      ->capture_default_str()->check(finite_range(0.0, 1.0));
+      ->capture_default_str()
+      ->check(finite_range(0.0, 1.0));
   cmd->add_option("--autopilot-lookahead", options->steering.lookahead, "Look-ahead along the path, m")
-      ->capture_default_str()->check(finite_range(1e-4, 1.0));
+      ->capture_default_str()
+      ->check(finite_range(1e-4, 1.0));
   cmd->add_option("--autopilot-centering", options->steering.centering, "Pull of --autopilot back to the centerline")
-      ->capture_default_str()->check(finite_range(0.0, 10.0));
+      ->capture_default_str()
+      ->check(finite_range(0.0, 10.0));
   cmd->add_option("--autopilot-lead", options->steering.lead, "Field lead on the tip's direction error")
-      ->capture_default_str()->check(finite_range(0.0, 10.0));
+      ->capture_default_str()
+      ->check(finite_range(0.0, 10.0));
   return {cmd, [options] { return run(*options); }};
 }
 

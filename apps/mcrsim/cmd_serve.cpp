@@ -39,14 +39,22 @@ int serve(const ServeOptions& o) {
 
 Command add_serve_command(CLI::App& parent) {
   auto options = std::make_shared<ServeOptions>();
-  CLI::App* cmd = parent.add_subcommand("serve", "Interactive training simulator in the browser (page and WebSocket /ws)");
+  CLI::App* cmd =
+      parent.add_subcommand("serve", "Interactive training simulator in the browser (page and WebSocket /ws)");
   cmd->add_option("scene", options->scene, "Scene YAML file")->required()->check(CLI::ExistingFile);
   cmd->add_option("--host", options->host, "Address to listen on (localhost by default)")->capture_default_str();
-  cmd->add_option("--port", options->port, "TCP port (0: any free port, printed at start)")->capture_default_str()->check(CLI::Range(0, 65535));
-  cmd->add_option("--record", options->record, "Record every run's applied inputs into this folder (inputs_applied.csv, tip.csv, session.json)");
-  cmd->add_option("--scenes", options->scenes, "Folder of the scenes the page can switch to")->capture_default_str()->check(CLI::ExistingDirectory);
+  cmd->add_option("--port", options->port, "TCP port (0: any free port, printed at start)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 65535));
+  cmd->add_option("--record", options->record,
+                  "Record every run's applied inputs into this folder (inputs_applied.csv, tip.csv, session.json)");
+  cmd->add_option("--scenes", options->scenes, "Folder of the scenes the page can switch to")
+      ->capture_default_str()
+      ->check(CLI::ExistingDirectory);
   cmd->add_option("--page", options->page, "Folder of the bundled page")->capture_default_str();
-  cmd->add_option("--state-rate", options->state_rate, "State messages per second")->capture_default_str()->check(CLI::Range(30.0, 240.0));
+  cmd->add_option("--state-rate", options->state_rate, "State messages per second")
+      ->capture_default_str()
+      ->check(CLI::Range(30.0, 240.0));
   return {cmd, [options] { return serve(*options); }};
 }
 

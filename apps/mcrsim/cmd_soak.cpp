@@ -45,22 +45,35 @@ Command add_soak_command(CLI::App& parent) {
   soak::SoakSettings& s = o->settings;
   cmd->add_option("--episodes,-n", s.episodes, "Episodes")->capture_default_str()->check(CLI::Range(0L, 10000000L));
   cmd->add_option("--seed", s.seed, "Seed of the run (each episode's seed is drawn from it)")->capture_default_str();
-  cmd->add_option("--duration", s.episode.duration, "Simulated time per episode, s")->capture_default_str()->check(positive(3600.0));
+  cmd->add_option("--duration", s.episode.duration, "Simulated time per episode, s")
+      ->capture_default_str()
+      ->check(positive(3600.0));
   cmd->add_option("--budget", s.episode.budget, "Wall-clock time per episode before it counts as a hang, s")
-      ->capture_default_str()->check(positive(86400.0));
-  cmd->add_option("--jobs,-j", s.jobs, "Episodes run at once (0: every hardware thread)")->capture_default_str()->check(CLI::Range(0, 1024));
+      ->capture_default_str()
+      ->check(positive(86400.0));
+  cmd->add_option("--jobs,-j", s.jobs, "Episodes run at once (0: every hardware thread)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
   cmd->add_option("--random-vessels", s.random_vessels, "Random vessels generated beside the shipped scenes")
-      ->capture_default_str()->check(CLI::Range(0, 1000));
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   cmd->add_option("--scenes", s.scenes, "Folder of shipped scenes (every *.yaml)")->capture_default_str();
   cmd->add_option("--only", s.only, "Only the scenes whose name contains this");
   cmd->add_option("--out", s.out, "Output folder: report.json, summary.txt, reproducers/")->capture_default_str();
-  cmd->add_option("--max-field", s.episode.ranges.max_field, "Largest field magnitude, T")->capture_default_str()->check(finite_range(0.0, 1.0));
-  cmd->add_option("--min-speed", s.episode.ranges.min_speed, "Fastest retraction, m/s (negative)")->capture_default_str()->check(finite_range(-0.5, 0.0));
-  cmd->add_option("--max-speed", s.episode.ranges.max_speed, "Fastest insertion, m/s")->capture_default_str()->check(finite_range(0.0, 0.5));
+  cmd->add_option("--max-field", s.episode.ranges.max_field, "Largest field magnitude, T")
+      ->capture_default_str()
+      ->check(finite_range(0.0, 1.0));
+  cmd->add_option("--min-speed", s.episode.ranges.min_speed, "Fastest retraction, m/s (negative)")
+      ->capture_default_str()
+      ->check(finite_range(-0.5, 0.0));
+  cmd->add_option("--max-speed", s.episode.ranges.max_speed, "Fastest insertion, m/s")
+      ->capture_default_str()
+      ->check(finite_range(0.0, 0.5));
   cmd->add_option("--inject", o->inject,
                   "Plant a fault to show the checks fire: flipped-walls (walls read with reversed normals), "
                   "zero-friction (Coulomb's law checked with mu = 0)")
-      ->capture_default_str()->check(CLI::IsMember({"none", "flipped-walls", "zero-friction"}));
+      ->capture_default_str()
+      ->check(CLI::IsMember({"none", "flipped-walls", "zero-friction"}));
   cmd->add_flag("--quiet,-q", o->quiet, "No progress and no summary");
   return {cmd, [o] { return run(*o); }};
 }

@@ -53,13 +53,14 @@ int run(const SweepCommandOptions& o, const cluster::Session& session) {
   if (!o.shard.empty()) std::tie(options.shard, options.shards) = parse_shard(o.shard);
 
   const bool terminal = !o.quiet && isatty(STDERR_FILENO);
-  const std::vector<SweepRow> rows = run_sweep(session, options, [&](const SweepRow& row, std::size_t done, std::size_t total) {
-    if (!terminal) return;
-    const RunResult& r = row.result;
-    std::fprintf(stderr, "[%zu/%zu] %s: %s, %ld steps, %.0f steps/s, tip at [%.5f, %.5f, %.5f] m\n", done, total,
-                 row.design.folder.c_str(), r.finished() ? "finished" : "FAILED", r.steps, r.steps_per_second,
-                 r.tip_position.x(), r.tip_position.y(), r.tip_position.z());
-  });
+  const std::vector<SweepRow> rows =
+      run_sweep(session, options, [&](const SweepRow& row, std::size_t done, std::size_t total) {
+        if (!terminal) return;
+        const RunResult& r = row.result;
+        std::fprintf(stderr, "[%zu/%zu] %s: %s, %ld steps, %.0f steps/s, tip at [%.5f, %.5f, %.5f] m\n", done, total,
+                     row.design.folder.c_str(), r.finished() ? "finished" : "FAILED", r.steps, r.steps_per_second,
+                     r.tip_position.x(), r.tip_position.y(), r.tip_position.z());
+      });
   if (session.rank() != 0) return 0;
 
   int failed = 0;

@@ -40,8 +40,8 @@ int run(const SweepMergeOptions& o) {
 
 Command add_sweep_merge_command(CLI::App& parent) {
   auto options = std::make_shared<SweepMergeOptions>();
-  CLI::App* cmd = parent.add_subcommand(
-      "sweep-merge", "Assemble the shards of `sweep --shard K/N` into one sweep.csv and sweep.png");
+  CLI::App* cmd = parent.add_subcommand("sweep-merge",
+                                        "Assemble the shards of `sweep --shard K/N` into one sweep.csv and sweep.png");
   cmd->add_option("folders", options->folders, "Folders holding the sweep-shard-K-of-N.csv tables")->required();
   cmd->add_option("--out", options->out, "Output folder (default: the one folder given)");
   cmd->add_flag("--no-plot", options->no_plot, "Write sweep.csv only");

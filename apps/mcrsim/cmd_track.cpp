@@ -60,8 +60,8 @@ int run_track(const TrackArgs& args) {
   }
   const TrackResult result = track_source(args.source, options);
   write_track_csv(result, args.out);
-  std::cout << fmt::format("{} frames at {} fps: {} tracked, {} skipped without a marker pair -> {}\n",
-                           result.frames, result.fps, result.tips.size(), result.skipped, args.out);
+  std::cout << fmt::format("{} frames at {} fps: {} tracked, {} skipped without a marker pair -> {}\n", result.frames,
+                           result.fps, result.tips.size(), result.skipped, args.out);
   return 0;
 }
 
@@ -70,7 +70,10 @@ Command add_track_command(CLI::App& parent) {
   auto args = std::make_shared<TrackArgs>();
   cmd->add_option("VIDEO_OR_DIR", args->source, "video file, or a folder of images in name order")->required();
   cmd->add_option("--out", args->out, "tracked tip, t,x,y,ang")->required();
-  cmd->add_option("--crop", args->crop, "X,Y,W,H: search region, px")->delimiter(',')->expected(4)->check(CLI::Range(0, 1000000));
+  cmd->add_option("--crop", args->crop, "X,Y,W,H: search region, px")
+      ->delimiter(',')
+      ->expected(4)
+      ->check(CLI::Range(0, 1000000));
   cmd->add_option("--green-hsv", args->green, "Hlo,Slo,Vlo,Hhi,Shi,Vhi (default 40,80,60,85,255,255)")
       ->delimiter(',')
       ->expected(6)
@@ -84,9 +87,9 @@ Command add_track_command(CLI::App& parent) {
       ->delimiter(',')
       ->expected(2)
       ->check(finite_range(-1e6, 1e6));
-  cmd->add_option("--fps", args->fps, "frame rate (default: the video's; image folders 25)")
-      ->check(positive());
-  cmd->add_option("--pair-distance", args->pair_distance, "MIN,MAX distance between the markers, m (default 0.005,0.02)")
+  cmd->add_option("--fps", args->fps, "frame rate (default: the video's; image folders 25)")->check(positive());
+  cmd->add_option("--pair-distance", args->pair_distance,
+                  "MIN,MAX distance between the markers, m (default 0.005,0.02)")
       ->delimiter(',')
       ->expected(2)
       ->check(positive(1.0));

@@ -72,9 +72,8 @@ py::array contacts(const Simulation& sim) {
   auto m = a.mutable_unchecked<1>();
   py::ssize_t i = 0;
   for (const RodContact& c : sim.contacts()) {
-    m(i++) = ContactRow{sim.time(),   c.segment,    c.parameter,  c.point.x(),  c.point.y(),
-                        c.point.z(),  c.normal.x(), c.normal.y(), c.normal.z(), c.force.x(),
-                        c.force.y(),  c.force.z(),  c.normal_force, c.end_gap};
+    m(i++) = ContactRow{sim.time(),   c.segment,    c.parameter, c.point.x(), c.point.y(), c.point.z(),    c.normal.x(),
+                        c.normal.y(), c.normal.z(), c.force.x(), c.force.y(), c.force.z(), c.normal_force, c.end_gap};
   }
   return a;
 }
@@ -106,14 +105,16 @@ YAML::Node to_yaml(const py::handle& value, const std::string& where) {
   if (py::hasattr(value, "__float__")) {
     return YAML::Node(py::repr(value.attr("__float__")()).cast<std::string>());
   }
-  throw InputError("scene dict", where, "a number, string, bool, list or dict, not " +
-                                            py::str(py::type::of(value).attr("__name__")).cast<std::string>());
+  throw InputError(
+      "scene dict", where,
+      "a number, string, bool, list or dict, not " + py::str(py::type::of(value).attr("__name__")).cast<std::string>());
 }
 
 SceneSource source_from_dict(const py::dict& d, const std::optional<std::filesystem::path>& base_dir) {
   YAML::Emitter out;
   out << to_yaml(d, "");
-  SceneSource source{out.c_str(), "scene dict", std::filesystem::absolute(base_dir.value_or(std::filesystem::current_path()))};
+  SceneSource source{out.c_str(), "scene dict",
+                     std::filesystem::absolute(base_dir.value_or(std::filesystem::current_path()))};
   parse(source);  // every key checked now
   return source;
 }
@@ -277,48 +278,52 @@ PYBIND11_MODULE(_mcrsim, m) {
       .def_property_readonly("t", [](const PySimulation& s) { return s.sim().time(); })
       .def_property_readonly("time_step", [](const PySimulation& s) { return s.sim().time_step(); })
       .def_property_readonly("steps", [](const PySimulation& s) { return s.sim().totals().steps; })
-      .def_property_readonly("tip_position", [](const PySimulation& s) { return vector3(s.sim().state().position.back()); })
-      .def_property_readonly("tip_direction", [](const PySimulation& s) {
-        return vector3(s.sim().state().orientation.back() * Eigen::Vector3d::UnitX());
-      })
+      .def_property_readonly("tip_position",
+                             [](const PySimulation& s) { return vector3(s.sim().state().position.back()); })
+      .def_property_readonly(
+          "tip_direction",
+          [](const PySimulation& s) { return vector3(s.sim().state().orientation.back() * Eigen::Vector3d::UnitX()); })
       .def_property_readonly("node_positions", [](const PySimulation& s) { return node_positions(s.sim()); })
       .def_property_readonly("node_quaternions", [](const PySimulation& s) { return node_quaternions(s.sim()); })
-      .def_property_readonly("node_arc_lengths", [](const PySimulation& s) {
-        const std::vector<double>& a = s.sim().rod().arc_length;
-        return py::array_t<double>(static_cast<py::ssize_t>(a.size()), a.data());
-      })
+      .def_property_readonly("node_arc_lengths",
+                             [](const PySimulation& s) {
+                               const std::vector<double>& a = s.sim().rod().arc_length;
+                               return py::array_t<double>(static_cast<py::ssize_t>(a.size()), a.data());
+                             })
       .def_property_readonly("inserted_length", [](const PySimulation& s) { return s.sim().inserted_length(); })
       .def_property_readonly("total_length", [](const PySimulation& s) { return s.sim().rod().total_length(); })
       .def_property_readonly("has_advancer", [](const PySimulation& s) { return s.sim().has_advancer(); })
       .def_property_readonly("advancer_force", [](const PySimulation& s) { return s.sim().advancer_force(); })
       .def_property_readonly("contacts", [](const PySimulation& s) { return contacts(s.sim()); })
-      .def_property_readonly("field_at_tip", [](const PySimulation& s) {
-        return vector3(s.sim().emns().sample(s.sim().state().position.back()).b);
-      })
+      .def_property_readonly(
+          "field_at_tip",
+          [](const PySimulation& s) { return vector3(s.sim().emns().sample(s.sim().state().position.back()).b); })
       .def_property_readonly("commanded_field", [](const PySimulation& s) { return vector3(s.sim().command().field); })
-      .def_property_readonly("currents", [](const PySimulation& s) {
-        const Eigen::VectorXd c = s.sim().emns().currents();
-        return py::array_t<double>(static_cast<py::ssize_t>(c.size()), c.data());
-      })
+      .def_property_readonly("currents",
+                             [](const PySimulation& s) {
+                               const Eigen::VectorXd c = s.sim().emns().currents();
+                               return py::array_t<double>(static_cast<py::ssize_t>(c.size()), c.data());
+                             })
       .def_property_readonly("has_target", [](const PySimulation& s) { return s.sim().has_target(); })
       .def_property_readonly("tip_in_target", [](const PySimulation& s) { return s.sim().tip_in_target(); })
-      .def_property_readonly("first_reached", [](const PySimulation& s) {
-        return s.sim().first_reached() >= 0.0 ? py::cast(s.sim().first_reached()) : py::none();
-      })
+      .def_property_readonly("first_reached",
+                             [](const PySimulation& s) {
+                               return s.sim().first_reached() >= 0.0 ? py::cast(s.sim().first_reached()) : py::none();
+                             })
       .def_property_readonly("totals", [](const PySimulation& s) { return totals(s.sim()); })
-      .def_property_readonly("energy", [](const PySimulation& s) {
-        const RodEnergy e = s.sim().energy();
-        py::dict d;
-        d["elastic"] = e.elastic;
-        d["kinetic"] = e.kinetic;
-        d["magnetic"] = e.magnetic;
-        d["gravity"] = e.gravity;
-        return d;
-      })
+      .def_property_readonly("energy",
+                             [](const PySimulation& s) {
+                               const RodEnergy e = s.sim().energy();
+                               py::dict d;
+                               d["elastic"] = e.elastic;
+                               d["kinetic"] = e.kinetic;
+                               d["magnetic"] = e.magnetic;
+                               d["gravity"] = e.gravity;
+                               return d;
+                             })
       .def("save_state", [](const PySimulation& s) { return py::bytes(to_bytes(s.sim().save_state())); })
-      .def("load_state", [](PySimulation& s, const py::bytes& b) {
-        s.sim().load_state(snapshot_from_bytes(std::string_view(b)));
-      });
+      .def("load_state",
+           [](PySimulation& s, const py::bytes& b) { s.sim().load_state(snapshot_from_bytes(std::string_view(b))); });
 
   py::class_<NavigationSettings>(m, "NavigationSettings")
       .def(py::init<>())
@@ -414,37 +419,44 @@ PYBIND11_MODULE(_mcrsim, m) {
             return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
           },
           py::arg("actions"))
-      .def("action_towards",
-           [](const NavigationTask& t, const Eigen::Vector3d& d, double speed) { return vector3(t.action_towards(d, speed)); },
-           py::arg("direction"), py::arg("speed"))
+      .def(
+          "action_towards",
+          [](const NavigationTask& t, const Eigen::Vector3d& d, double speed) {
+            return vector3(t.action_towards(d, speed));
+          },
+          py::arg("direction"), py::arg("speed"))
       .def_property_readonly("simulation", [](const NavigationTask& t) { return PySimulation(t.shared_simulation()); })
       .def_property_readonly("parameters", &NavigationTask::parameters)
       .def_property_readonly("target_name", [](const NavigationTask& t) { return t.settings().target; })
-      .def_property_readonly("target_point", [](const NavigationTask& t) { return vector3(t.target().reference_point()); })
+      .def_property_readonly("target_point",
+                             [](const NavigationTask& t) { return vector3(t.target().reference_point()); })
       .def_property_readonly("anatomy_name", [](const NavigationTask& t) { return t.anatomy().name; })
-      .def_property_readonly("path", [](const NavigationTask& t) {
-        const auto& p = t.path().points();
-        py::array_t<double> a({static_cast<py::ssize_t>(p.size()), py::ssize_t{3}});
-        auto w = a.mutable_unchecked<2>();
-        for (py::ssize_t i = 0; i < w.shape(0); ++i) {
-          for (py::ssize_t k = 0; k < 3; ++k) w(i, k) = p[static_cast<std::size_t>(i)][static_cast<int>(k)];
-        }
-        return a;
-      })
-      .def_property_readonly("centerlines", [](const NavigationTask& t) {
-        py::list out;
-        for (const anatomy::Centerline& c : t.anatomy().centerlines) {
-          py::array_t<double> a({static_cast<py::ssize_t>(c.size()), py::ssize_t{4}});
-          auto w = a.mutable_unchecked<2>();
-          for (py::ssize_t i = 0; i < w.shape(0); ++i) {
-            const auto u = static_cast<std::size_t>(i);
-            for (py::ssize_t k = 0; k < 3; ++k) w(i, k) = c.points()[u][static_cast<int>(k)];
-            w(i, 3) = c.radii()[u];
-          }
-          out.append(py::make_tuple(c.name(), a));
-        }
-        return out;
-      })
+      .def_property_readonly("path",
+                             [](const NavigationTask& t) {
+                               const auto& p = t.path().points();
+                               py::array_t<double> a({static_cast<py::ssize_t>(p.size()), py::ssize_t{3}});
+                               auto w = a.mutable_unchecked<2>();
+                               for (py::ssize_t i = 0; i < w.shape(0); ++i) {
+                                 for (py::ssize_t k = 0; k < 3; ++k)
+                                   w(i, k) = p[static_cast<std::size_t>(i)][static_cast<int>(k)];
+                               }
+                               return a;
+                             })
+      .def_property_readonly("centerlines",
+                             [](const NavigationTask& t) {
+                               py::list out;
+                               for (const anatomy::Centerline& c : t.anatomy().centerlines) {
+                                 py::array_t<double> a({static_cast<py::ssize_t>(c.size()), py::ssize_t{4}});
+                                 auto w = a.mutable_unchecked<2>();
+                                 for (py::ssize_t i = 0; i < w.shape(0); ++i) {
+                                   const auto u = static_cast<std::size_t>(i);
+                                   for (py::ssize_t k = 0; k < 3; ++k) w(i, k) = c.points()[u][static_cast<int>(k)];
+                                   w(i, 3) = c.radii()[u];
+                                 }
+                                 out.append(py::make_tuple(c.name(), a));
+                               }
+                               return out;
+                             })
       .def_property_readonly("path_progress", &NavigationTask::path_progress)
       .def_property_readonly("path_length", [](const NavigationTask& t) { return t.path().length(); })
       .def_property_readonly("field", [](const NavigationTask& t) { return vector3(t.field()); })
@@ -473,7 +485,8 @@ PYBIND11_MODULE(_mcrsim, m) {
              }
              return observation_array(obs, b.size(), b.task(0).observation_size());
            })
-      .def("step", [](NavigationBatch& b, const py::array_t<double, py::array::c_style | py::array::forcecast>& actions) {
+      .def("step", [](NavigationBatch& b,
+                      const py::array_t<double, py::array::c_style | py::array::forcecast>& actions) {
         if (actions.ndim() != 2 || actions.shape(0) != b.size() || actions.shape(1) != NavigationTask::kActionSize) {
           throw std::invalid_argument("expected actions of shape (" + std::to_string(b.size()) + ", " +
                                       std::to_string(NavigationTask::kActionSize) + ")");

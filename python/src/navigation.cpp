@@ -23,7 +23,9 @@ const anatomy::Target& find_target(const anatomy::Anatomy& a, const std::string&
 }  // namespace
 
 NavigationTask::NavigationTask(SceneSource source, NavigationSettings settings, Randomization randomization)
-    : source_(std::move(source)), settings_(std::move(settings)), randomization_(randomization),
+    : source_(std::move(source)),
+      settings_(std::move(settings)),
+      randomization_(randomization),
       target_(anatomy::Target::ball("", Eigen::Vector3d::Zero(), 0.0)) {
   const Scene scene = parse(source_);
   if (scene.anatomy.empty()) {
@@ -83,8 +85,9 @@ void NavigationTask::reset(std::optional<std::uint64_t> seed, std::optional<Epis
   if (parameters) p = *parameters;
   if (p.stiffness_scale <= 0.0 || p.remanence_scale < 0.0 || p.field_magnitude < 0.0 || p.field_magnitude > 1.0 ||
       p.friction < 0.0 || p.friction > 2.0 || !std::isfinite(p.stiffness_scale + p.remanence_scale + p.friction)) {
-    throw std::invalid_argument("episode parameters out of range: stiffness_scale > 0, remanence_scale >= 0, "
-                                "field_magnitude in [0, 1] T, friction in [0, 2]");
+    throw std::invalid_argument(
+        "episode parameters out of range: stiffness_scale > 0, remanence_scale >= 0, "
+        "field_magnitude in [0, 1] T, friction in [0, 2]");
   }
   EpisodeParameters physical = p, built = parameters_;
   physical.field_magnitude = built.field_magnitude = 0.0;  // the field is the action's, not the simulation's
@@ -199,7 +202,8 @@ Eigen::Vector3d NavigationTask::action_towards(const Eigen::Vector3d& direction,
   const Eigen::Vector3d local = frame_.conjugate() * direction.normalized();
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ().cross(local);
   const double angle = std::atan2(axis.norm(), local.z());
-  if (axis.norm() < 1e-12) axis = local.z() > 0.0 ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : Eigen::Vector3d(Eigen::Vector3d::UnitX());
+  if (axis.norm() < 1e-12)
+    axis = local.z() > 0.0 ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : Eigen::Vector3d(Eigen::Vector3d::UnitX());
   const Eigen::Vector3d w = axis.norm() > 0.0 ? Eigen::Vector3d(angle * axis.normalized()) : Eigen::Vector3d::Zero();
   const double per_step = settings_.max_turn_rate * sim_->time_step();
   double a0 = w.x() / per_step, a1 = w.y() / per_step;

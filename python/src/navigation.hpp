@@ -17,18 +17,18 @@
 namespace mcrsim::python {
 
 struct NavigationSettings {
-  std::string target;                // a target of the scene's anatomy; empty: the scene's task target
-  double field_magnitude = 0.0;      // T; 0: the scene's initial field, else 20 mT
-  double max_turn_rate = 2.0;        // rad/s of the field direction per unit of each angle action
-  double max_insertion_speed = 0.02; // m/s per unit of the speed action
-  double time_limit = 20.0;          // s of simulated time per episode
-  int shape_points = 16;             // instrument points in the observation, from the tip back
-  double shape_spacing = 5e-3;       // m between them along the instrument
-  double progress_reward = 100.0;    // per metre of progress of the tip along the path to the target
-  double force_threshold = 0.5;      // N: total contact force above it is penalised
-  double force_penalty = 1.0;        // per newton above the threshold, per step
-  double target_bonus = 10.0;        // once, when the tip enters the target
-  double failure_penalty = 10.0;     // when the solver fails (the episode is truncated)
+  std::string target;                 // a target of the scene's anatomy; empty: the scene's task target
+  double field_magnitude = 0.0;       // T; 0: the scene's initial field, else 20 mT
+  double max_turn_rate = 2.0;         // rad/s of the field direction per unit of each angle action
+  double max_insertion_speed = 0.02;  // m/s per unit of the speed action
+  double time_limit = 20.0;           // s of simulated time per episode
+  int shape_points = 16;              // instrument points in the observation, from the tip back
+  double shape_spacing = 5e-3;        // m between them along the instrument
+  double progress_reward = 100.0;     // per metre of progress of the tip along the path to the target
+  double force_threshold = 0.5;       // N: total contact force above it is penalised
+  double force_penalty = 1.0;         // per newton above the threshold, per step
+  double target_bonus = 10.0;         // once, when the tip enters the target
+  double failure_penalty = 10.0;      // when the solver fails (the episode is truncated)
 };
 
 // Physical parameters of one episode (domain randomisation): factors on the scene's values, or values.
@@ -54,7 +54,7 @@ struct StepOutcome {
   bool terminated = false;  // the tip reached the target
   bool truncated = false;   // time limit, or a solver failure (error says why)
   std::string error;
-  double progress = 0.0;    // m along the path this step
+  double progress = 0.0;       // m along the path this step
   double contact_force = 0.0;  // N, total this step
 };
 
@@ -88,7 +88,7 @@ class NavigationTask {
   const NavigationSettings& settings() const { return settings_; }
   const EpisodeParameters& parameters() const { return parameters_; }
   Eigen::Vector3d field() const { return parameters_.field_magnitude * (frame_ * Eigen::Vector3d::UnitZ()); }
-  double path_progress() const { return s_; }   // m, arc length of the tip's projection on the path
+  double path_progress() const { return s_; }  // m, arc length of the tip's projection on the path
   bool done() const { return done_; }
   long episode_steps() const { return steps_; }
 

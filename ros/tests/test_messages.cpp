@@ -89,20 +89,22 @@ TEST_F(Messages, TheGridIsCentredOnP0InTheChosenPlane) {
     EXPECT_NEAR((p - snapshot.p0).z(), 0.0, 1e-15);  // the x-y plane of the default mapping
   }
   EXPECT_NEAR((mean - snapshot.p0).norm(), 0.0, 1e-15);
-  EXPECT_NEAR((snapshot.field_grid.front().first - snapshot.field_grid.back().first).norm(), grid.size * std::sqrt(2.0), 1e-15);
+  EXPECT_NEAR((snapshot.field_grid.front().first - snapshot.field_grid.back().first).norm(), grid.size * std::sqrt(2.0),
+              1e-15);
 }
 
 // A coil system: the currents are published, the coils drawn, and the arrows show the field of those currents,
 // which at p0 is the commanded field (the currents are solved there) and elsewhere is not uniform.
 TEST(CoilMessages, CurrentsCoilsAndTheNonUniformField) {
   const std::filesystem::path scene = test::temp_file("ros_coils.yaml");
-  std::ofstream(scene) << "name: coils\n"
-                          "emns: {type: coils, system: default, field: [0.0, 0.01, 0.0]}\n"
-                          "instrument:\n"
-                          "  base: {position: [-0.03, 0, 0], orientation: [0, 0, 0, 1]}\n"
-                          "  segments: [{length: 0.03, outer_diameter: 1.0e-3, inner_diameter: 0.8e-3, young_modulus: 40e6, "
-                          "poisson_ratio: 0.45, density: 1100, elements: 6}]\n"
-                          "  magnets: [{at: 0.0, length: 4e-3, outer_diameter: 1.33e-3, inner_diameter: 0.86e-3, remanence: 1.45}]\n";
+  std::ofstream(scene)
+      << "name: coils\n"
+         "emns: {type: coils, system: default, field: [0.0, 0.01, 0.0]}\n"
+         "instrument:\n"
+         "  base: {position: [-0.03, 0, 0], orientation: [0, 0, 0, 1]}\n"
+         "  segments: [{length: 0.03, outer_diameter: 1.0e-3, inner_diameter: 0.8e-3, young_modulus: 40e6, "
+         "poisson_ratio: 0.45, density: 1100, elements: 6}]\n"
+         "  magnets: [{at: 0.0, length: 4e-3, outer_diameter: 1.33e-3, inner_diameter: 0.86e-3, remanence: 1.45}]\n";
   Session session(scene, test::fresh_folder("ros_coils_out"));
   session.step({0.0, 0.01, 0.0}, 0.0);
   FieldGrid grid;

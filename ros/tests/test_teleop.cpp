@@ -77,7 +77,8 @@ TEST(Joy, MalformedMessagesAreIgnoredAndChangeNothing) {
   JoyTeleop joy(m, {0.01, 0.0, 0.0});
   ASSERT_EQ(joy.update(axes(0.0f, 0.0f, 1.0f, -1.0f)), "");
   EXPECT_NE(joy.update({0.0f, 1.0f}).find("at least 6 axes"), std::string::npos);
-  EXPECT_NE(joy.update(axes(0.0f, std::numeric_limits<float>::quiet_NaN(), 1.0f, 1.0f)).find("axis 1"), std::string::npos);
+  EXPECT_NE(joy.update(axes(0.0f, std::numeric_limits<float>::quiet_NaN(), 1.0f, 1.0f)).find("axis 1"),
+            std::string::npos);
   EXPECT_NE(joy.update(axes(0.0f, 3.0f, 1.0f, 1.0f)).find("[-1, 1]"), std::string::npos);
   EXPECT_EQ(joy.field(), Eigen::Vector3d(0.01, 0.0, 0.0));
   EXPECT_DOUBLE_EQ(joy.speed(), m.max_speed);

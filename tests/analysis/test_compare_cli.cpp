@@ -39,8 +39,8 @@ std::string slurp(const fs::path& path) {
 
 RunResult run(const std::string& arguments, const fs::path& dir, const std::string& environment = "") {
   const fs::path err = dir / "stderr.txt";
-  const std::string command = environment + " '" + std::string(MCRSIM_CLI) + "' " + arguments + " 2>'" +
-                              err.string() + "'";
+  const std::string command =
+      environment + " '" + std::string(MCRSIM_CLI) + "' " + arguments + " 2>'" + err.string() + "'";
   RunResult r;
   FILE* pipe = ::popen(command.c_str(), "r");
   if (pipe == nullptr) return r;
@@ -72,8 +72,8 @@ TEST(CompareCli, JsonMatchesTheLibraryAndTableII) {
     if (!fs::exists(data / name)) GTEST_SKIP() << "missing shared data file " << (data / name);
   }
   const fs::path dir = scratch("json");
-  const RunResult r = run("compare --experiment '" + (data / "experiment_tracked.csv").string() +
-                              "' --simulation '" + (data / "sofa_simulated.csv").string() +
+  const RunResult r = run("compare --experiment '" + (data / "experiment_tracked.csv").string() + "' --simulation '" +
+                              (data / "sofa_simulated.csv").string() +
                               "' --window 100,121 --sim-shift 3 --resample 0.3 --offset -0.001,-0.001"
                               " --waypoints 108.8,115.9,123.8 --json",
                           dir);
@@ -85,8 +85,8 @@ TEST(CompareCli, JsonMatchesTheLibraryAndTableII) {
   options.sim_shift = 3.0;
   options.experiment_offset = {-0.001, -0.001};
   options.waypoint_times = {108.8, 115.9, 123.8};
-  const nlohmann::json expected = to_json(compare_tip_series(
-      read_tip_series(data / "experiment_tracked.csv"), read_tip_series(data / "sofa_simulated.csv"), options));
+  const nlohmann::json expected = to_json(compare_tip_series(read_tip_series(data / "experiment_tracked.csv"),
+                                                             read_tip_series(data / "sofa_simulated.csv"), options));
   EXPECT_EQ(json, expected);
 
   const auto round1 = [](const nlohmann::json& v) { return std::round(10.0 * v.get<double>()) / 10.0; };
@@ -109,8 +109,7 @@ TEST(CompareCli, PlotWritesPairedDataAndPictures) {
   write_small_case(dir);
   const fs::path plots = dir / "plots";
   const RunResult r = run("compare --experiment '" + (dir / "exp.csv").string() + "' --simulation '" +
-                              (dir / "tip.csv").string() + "' --waypoints 1.0 --json --plot '" +
-                              plots.string() + "'",
+                              (dir / "tip.csv").string() + "' --waypoints 1.0 --json --plot '" + plots.string() + "'",
                           dir);
   ASSERT_TRUE(fs::exists(plots / "bins.csv"));
   ASSERT_TRUE(fs::exists(plots / "waypoints.csv"));
@@ -153,9 +152,9 @@ TEST(CompareCli, MalformedCsvIsExitStatusTwoNamingFileLineAndColumn) {
     std::ofstream bad(dir / "bad.csv");
     bad << "t,x,y,ang\n0,0,0,0\n0.1,0,zero,0\n";
   }
-  const RunResult r = run("compare --experiment '" + (dir / "bad.csv").string() + "' --simulation '" +
-                              (dir / "tip.csv").string() + "'",
-                          dir);
+  const RunResult r =
+      run("compare --experiment '" + (dir / "bad.csv").string() + "' --simulation '" + (dir / "tip.csv").string() + "'",
+          dir);
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("bad.csv: line 3, column 3 (y): expected a finite number, got 'zero'"));
 }

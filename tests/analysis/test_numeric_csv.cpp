@@ -67,7 +67,8 @@ TEST(NumericCsv, EmptyCellsWhereAllowedAreCheckedOnUse) {
   EXPECT_TRUE(std::isnan(csv.values(0, 2)));
   EXPECT_EQ(csv.at(0, 1), 2.0);
   EXPECT_EQ(csv.at(1, 2), 5.0);
-  EXPECT_THAT(message_of([&] { csv.at(0, 2); }), HasSubstr("grid.csv: line 2, column 3 (bx): expected a number, got an empty cell"));
+  EXPECT_THAT(message_of([&] { csv.at(0, 2); }),
+              HasSubstr("grid.csv: line 2, column 3 (bx): expected a number, got an empty cell"));
   // A cell that is not a number is still an error at once.
   EXPECT_THAT(message_of([] { parse_numeric_csv("x\n1e\n", "g.csv", {.allow_empty_cells = true}); }),
               HasSubstr("line 2, column 1 (x): expected a finite number, got '1e'"));

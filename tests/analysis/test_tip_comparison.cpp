@@ -54,8 +54,8 @@ TEST(TipComparison, ConstantOffsetGivesItsDistanceAndAngle) {
 TEST(TipComparison, FirstAndLastSamplesArePinnedToTheWindowEdges) {
   // Window [0.25, 0.65]: the first kept sample (0.31) counts as 0.25 (bin [0, 0.3)), the last (0.62)
   // as 0.65 (bin [0.6, 0.9)); 0.40 and 0.50 share [0.3, 0.6). The time column keeps its real values.
-  const auto exp = tracked({{0.2, 9, 9, 0}, {0.31, 0, 0, 0}, {0.40, 0, 0, 0}, {0.50, 0, 0, 0},
-                            {0.62, 0, 0, 0}, {0.7, 9, 9, 0}});
+  const auto exp =
+      tracked({{0.2, 9, 9, 0}, {0.31, 0, 0, 0}, {0.40, 0, 0, 0}, {0.50, 0, 0, 0}, {0.62, 0, 0, 0}, {0.7, 9, 9, 0}});
   const auto sim = tip_csv({{0.25, 0, 0, 0}, {0.45, 0, 0, 0}, {0.65, 0, 0, 0}});
   CompareOptions options;
   options.window = Eigen::Vector2d(0.25, 0.65);

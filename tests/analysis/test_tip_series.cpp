@@ -65,7 +65,8 @@ TEST(TipSeries, TipCsvDirectionIsLocalXOfTheNormalisedQuaternion) {
 TEST(TipSeries, QuaternionSignFlipsAreUndoneSoBinMeansKeepTheRotation) {
   // The second row is the same rotation with the opposite sign; after reading, the mean of the two
   // rows must still be that rotation (a raw mean would be the zero quaternion).
-  const TipSeries s = parse_tip_series("t,x,y,z,qx,qy,qz,qw\n0,0,0,0,0,0,0.6,0.8\n0.1,0,0,0,0,0,-0.6,-0.8\n", "tip.csv");
+  const TipSeries s =
+      parse_tip_series("t,x,y,z,qx,qy,qz,qw\n0,0,0,0,0,0,0.6,0.8\n0.1,0,0,0,0,0,-0.6,-0.8\n", "tip.csv");
   const Eigen::RowVectorXd mean = 0.5 * (s.samples.row(0) + s.samples.row(1));
   EXPECT_EQ(mean(tip_column::qz), 0.6);
   EXPECT_EQ(mean(tip_column::qw), 0.8);
@@ -105,9 +106,7 @@ TEST(TipSeries, ZeroQuaternionIsRejected) {
               HasSubstr("line 2: expected a non-zero orientation quaternion"));
 }
 
-TEST(TipSeries, MissingFileIsAnInputError) {
-  EXPECT_THROW(read_tip_series("/nonexistent/tip.csv"), InputError);
-}
+TEST(TipSeries, MissingFileIsAnInputError) { EXPECT_THROW(read_tip_series("/nonexistent/tip.csv"), InputError); }
 
 }  // namespace
 }  // namespace mcrsim::analysis

@@ -56,9 +56,12 @@ Topology topology(const TriangleMesh& mesh) {
     if (e.first > e.second && reverse > 0) continue;  // counted from the other direction
     ++edges;
     const int total = count + reverse;
-    if (total == 1) ++topo.boundary_edges;
-    else if (total > 2) ++topo.non_manifold_edges;
-    else if (count != 1 || reverse != 1) ++topo.misoriented_edges;
+    if (total == 1)
+      ++topo.boundary_edges;
+    else if (total > 2)
+      ++topo.non_manifold_edges;
+    else if (count != 1 || reverse != 1)
+      ++topo.misoriented_edges;
   }
   // A manifold vertex: the edges opposite to it in its triangles chain into a single cycle.
   std::vector<std::vector<std::pair<int, int>>> link(mesh.vertices.size());
@@ -85,8 +88,8 @@ Topology topology(const TriangleMesh& mesh) {
     } while (v != fan[0].first && steps <= fan.size());
     if (steps != fan.size() || v != fan[0].first) ++topo.non_manifold_vertices;
   }
-  topo.euler_characteristic = static_cast<long>(used_vertices) - static_cast<long>(edges) +
-                              static_cast<long>(mesh.triangles.size());
+  topo.euler_characteristic =
+      static_cast<long>(used_vertices) - static_cast<long>(edges) + static_cast<long>(mesh.triangles.size());
   return topo;
 }
 

@@ -9,9 +9,9 @@
 namespace mcrsim::test {
 
 struct Topology {
-  std::size_t boundary_edges = 0;      // used by one triangle
-  std::size_t non_manifold_edges = 0;  // used by three or more
-  std::size_t misoriented_edges = 0;   // the two triangles traverse it in the same direction
+  std::size_t boundary_edges = 0;         // used by one triangle
+  std::size_t non_manifold_edges = 0;     // used by three or more
+  std::size_t misoriented_edges = 0;      // the two triangles traverse it in the same direction
   std::size_t non_manifold_vertices = 0;  // triangles around the vertex do not form one fan
   std::size_t degenerate_triangles = 0;   // repeated corner or zero area
   long euler_characteristic = 0;          // V - E + F

@@ -122,7 +122,8 @@ TEST(Planar, ChannelWidthsAreAsSpecified) {
   // Across each channel at mid-height, perpendicular to its centerline, the two walls are 2 r apart
   // (away from junctions and ends, where neighbouring channels or the fillets widen it).
   const Anatomy& a = cached("planar_vasculature");
-  const std::map<std::string, double> width{{"trunk", 12}, {"upper", 10}, {"lower", 10}, {"lower_a", 8}, {"lower_b", 8}};
+  const std::map<std::string, double> width{
+      {"trunk", 12}, {"upper", 10}, {"lower", 10}, {"lower_a", 8}, {"lower_b", 8}};
   for (const auto& c : a.centerlines) {
     ASSERT_TRUE(width.count(c.name()));
     int checked = 0;

@@ -39,7 +39,8 @@ TEST(MeshExport, StlAndObjRoundTrip) {
     for (unsigned f = 0; f < m->mNumFaces; f += 97) {
       for (unsigned c = 0; c < 3; ++c) {
         const aiVector3D v = m->mVertices[m->mFaces[f].mIndices[c]];
-        const Eigen::Vector3d expected = mesh.vertices[static_cast<std::size_t>(mesh.triangles[f][static_cast<int>(c)])];
+        const Eigen::Vector3d expected =
+            mesh.vertices[static_cast<std::size_t>(mesh.triangles[f][static_cast<int>(c)])];
         EXPECT_LT((Eigen::Vector3d(v.x, v.y, v.z) - expected).norm(), 1e-8) << file;
       }
     }

@@ -24,7 +24,8 @@ void expect_closed_manifold(const TriangleMesh& mesh, long euler) {
 
 TEST(Polygonise, StraightTubeEnclosesPiR2LWithNormalsIntoTheLumen) {
   const double r = 0.005, length = 0.04, h = 0.5e-3;
-  const Centerline axis("axis", {{Eigen::Vector3d(0.0012, -0.0007, 0), r}, {Eigen::Vector3d(0.0012, -0.0007, length), r}}, 1e-3);
+  const Centerline axis(
+      "axis", {{Eigen::Vector3d(0.0012, -0.0007, 0), r}, {Eigen::Vector3d(0.0012, -0.0007, length), r}}, 1e-3);
   const TriangleMesh mesh = polygonise(*tube(axis), {h});
   expect_closed_manifold(mesh, 2);
   // Inward normals make the divergence-theorem volume negative.

@@ -39,8 +39,7 @@ inline TriangleMesh make_box(const Eigen::Vector3d& lower, const Eigen::Vector3d
 inline TriangleMesh make_plane(double half, int n) {
   TriangleMesh m;
   for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i)
-      m.vertices.emplace_back(-half + 2.0 * half * i / n, -half + 2.0 * half * j / n, 0.0);
+    for (int i = 0; i <= n; ++i) m.vertices.emplace_back(-half + 2.0 * half * i / n, -half + 2.0 * half * j / n, 0.0);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const int a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
@@ -73,12 +72,12 @@ inline TriangleMesh make_tube(double radius, double length, int sides, int rings
 inline TriangleMesh make_sphere(const Eigen::Vector3d& center, double radius, int subdivisions) {
   TriangleMesh m;
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  const double v[12][3] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                           {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  const double v[12][3] = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                           {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (const auto& p : v) m.vertices.push_back(Eigen::Vector3d(p[0], p[1], p[2]).normalized());
-  const int f[20][3] = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                        {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-                        {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  const int f[20][3] = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                        {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+                        {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (const auto& tri : f) m.triangles.emplace_back(tri[0], tri[1], tri[2]);
   for (int s = 0; s < subdivisions; ++s) {
     std::vector<Eigen::Vector3i> next;
@@ -87,7 +86,8 @@ inline TriangleMesh make_sphere(const Eigen::Vector3d& center, double radius, in
       auto key = std::minmax(a, b);
       auto it = mid.find(key);
       if (it != mid.end()) return it->second;
-      m.vertices.push_back((m.vertices[static_cast<std::size_t>(a)] + m.vertices[static_cast<std::size_t>(b)]).normalized());
+      m.vertices.push_back(
+          (m.vertices[static_cast<std::size_t>(a)] + m.vertices[static_cast<std::size_t>(b)]).normalized());
       const int id = static_cast<int>(m.vertices.size()) - 1;
       mid[key] = id;
       return id;
@@ -112,7 +112,8 @@ inline void write_binary_stl(const std::filesystem::path& file, const TriangleMe
   const auto n = static_cast<std::uint32_t>(m.triangles.size());
   out.write(reinterpret_cast<const char*>(&n), 4);
   for (const auto& t : m.triangles) {
-    const Eigen::Vector3d a = m.vertices[static_cast<std::size_t>(t[0])], b = m.vertices[static_cast<std::size_t>(t[1])],
+    const Eigen::Vector3d a = m.vertices[static_cast<std::size_t>(t[0])],
+                          b = m.vertices[static_cast<std::size_t>(t[1])],
                           c = m.vertices[static_cast<std::size_t>(t[2])];
     const Eigen::Vector3d nrm = (b - a).cross(c - a).normalized();
     float values[12];

@@ -22,9 +22,9 @@ double box_signed_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, 
 double brute_force_distance(const TriangleMesh& m, const Eigen::Vector3d& p) {
   double best = std::numeric_limits<double>::infinity();
   for (const auto& t : m.triangles) {
-    const TrianglePoint tp =
-        closest_point_on_triangle(p, m.vertices[static_cast<std::size_t>(t[0])], m.vertices[static_cast<std::size_t>(t[1])],
-                                  m.vertices[static_cast<std::size_t>(t[2])]);
+    const TrianglePoint tp = closest_point_on_triangle(p, m.vertices[static_cast<std::size_t>(t[0])],
+                                                       m.vertices[static_cast<std::size_t>(t[1])],
+                                                       m.vertices[static_cast<std::size_t>(t[2])]);
     best = std::min(best, (tp.point - p).norm());
   }
   return best;
@@ -95,7 +95,9 @@ TEST(ClosestPoint, SphereDistanceWithinTessellationError) {
   // Vertices lie on the sphere; the flat triangles sag inwards by at most R (1 - cos(edge angle)).
   double longest = 0.0;
   for (const auto& t : sphere.triangles)
-    longest = std::max(longest, (sphere.vertices[static_cast<std::size_t>(t[0])] - sphere.vertices[static_cast<std::size_t>(t[1])]).norm());
+    longest = std::max(
+        longest,
+        (sphere.vertices[static_cast<std::size_t>(t[0])] - sphere.vertices[static_cast<std::size_t>(t[1])]).norm());
   const double sag = radius * (1.0 - std::cos(longest / radius));
   std::mt19937 rng(3);
   std::normal_distribution<double> g;
@@ -175,7 +177,8 @@ TEST(Proximity, RodAboveAPlaneHasExactGapsAtProbesSpacedAsAsked) {
   const double radius = 0.0005, height = 0.0008, spacing = 0.002;
   std::vector<RodSegment> rod;
   for (int i = 0; i < 5; ++i)
-    rod.push_back({Eigen::Vector3d(-0.03 + 0.0113 * i, 0.001, height), Eigen::Vector3d(-0.03 + 0.0113 * (i + 1), 0.001, height), radius});
+    rod.push_back({Eigen::Vector3d(-0.03 + 0.0113 * i, 0.001, height),
+                   Eigen::Vector3d(-0.03 + 0.0113 * (i + 1), 0.001, height), radius});
   ProximityOptions options;
   options.alarm_distance = 0.001;
   options.max_sample_spacing = spacing;
@@ -211,7 +214,7 @@ TEST(Proximity, RodOnTheTubeAxisTouchesEveryWall) {
   for (const auto& c : contacts) {
     EXPECT_EQ(c.feature, MeshFeature::face);
     EXPECT_NEAR(c.gap, apothem - rod_radius, 1e-15);
-    EXPECT_NEAR(c.normal.dot(c.axis_point - c.wall_point) , apothem, 1e-15);  // points into the lumen
+    EXPECT_NEAR(c.normal.dot(c.axis_point - c.wall_point), apothem, 1e-15);  // points into the lumen
   }
 }
 
@@ -219,7 +222,8 @@ TEST(Proximity, ConcaveCornerGivesOneContactPerWallAndNoEdgeContact) {
   // Inside a hollow box (normals inward): a rod along the x-edge of the floor and a side wall.
   const CollisionMesh mesh(test::make_box(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.1, 0.1, 0.1), true));
   const double radius = 0.001;
-  const std::vector<RodSegment> rod{{Eigen::Vector3d(0.03, 0.0012, 0.0015), Eigen::Vector3d(0.07, 0.0012, 0.0015), radius}};
+  const std::vector<RodSegment> rod{
+      {Eigen::Vector3d(0.03, 0.0012, 0.0015), Eigen::Vector3d(0.07, 0.0012, 0.0015), radius}};
   ProximityOptions options;
   options.alarm_distance = 0.001;
   options.max_sample_spacing = 0.01;
@@ -237,7 +241,8 @@ TEST(Proximity, ConcaveCornerGivesOneContactPerWallAndNoEdgeContact) {
 TEST(Proximity, PenetrationIntoABoxHasNegativeGapAndOutwardNormal) {
   const CollisionMesh mesh(test::make_box(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.01, 0.01, 0.01)));
   const double radius = 0.0005, depth = 0.0002;  // axis 0.2 mm below the top face
-  const std::vector<RodSegment> rod{{Eigen::Vector3d(0.003, 0.005, 0.01 - depth), Eigen::Vector3d(0.007, 0.005, 0.01 - depth), radius}};
+  const std::vector<RodSegment> rod{
+      {Eigen::Vector3d(0.003, 0.005, 0.01 - depth), Eigen::Vector3d(0.007, 0.005, 0.01 - depth), radius}};
   ProximityOptions options;
   options.alarm_distance = 0.0;
   options.max_sample_spacing = 0.001;
@@ -258,7 +263,9 @@ TEST(Proximity, ConvexObstacleGapWithinTheSamplingBound) {
   const CollisionMesh mesh(sphere);
   double longest = 0.0;
   for (const auto& t : sphere.triangles)
-    longest = std::max(longest, (sphere.vertices[static_cast<std::size_t>(t[0])] - sphere.vertices[static_cast<std::size_t>(t[1])]).norm());
+    longest = std::max(
+        longest,
+        (sphere.vertices[static_cast<std::size_t>(t[0])] - sphere.vertices[static_cast<std::size_t>(t[1])]).norm());
   const double sag = R * (1.0 - std::cos(longest / R));
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> offset(-0.0005, 0.0005);

@@ -45,7 +45,8 @@ TEST(FrictionSolver, SingleContactNormalImpulseIsExact) {
   EXPECT_NEAR(s.impulse[0], m * 0.3, 1e-15);
   EXPECT_NEAR(s.velocity[0], 0.0, 1e-15);
   // Separating: no impulse at all.
-  const FrictionSolution away = solve_coulomb_friction(w, Eigen::VectorXd(Eigen::Vector3d(0.1, 0.5, 0.0)), std::vector<double>{0.3});
+  const FrictionSolution away =
+      solve_coulomb_friction(w, Eigen::VectorXd(Eigen::Vector3d(0.1, 0.5, 0.0)), std::vector<double>{0.3});
   EXPECT_TRUE(away.impulse.isZero(0.0));
 }
 
@@ -59,7 +60,8 @@ TEST(FrictionSolver, StickBelowMuNAndSlipAboveWithTheExactImpulse) {
   for (double ratio : {0.3, 0.9, 0.999, 1.001, 1.5, 4.0}) {
     const double force = ratio * mu * normal_force;
     const double angle = 0.7;  // pull direction in the tangent plane
-    const Eigen::VectorXd b = Eigen::Vector3d(-g * dt, force * dt / m * std::cos(angle), force * dt / m * std::sin(angle));
+    const Eigen::VectorXd b =
+        Eigen::Vector3d(-g * dt, force * dt / m * std::cos(angle), force * dt / m * std::sin(angle));
     const FrictionSolution s = solve_coulomb_friction(w, b, std::vector<double>{mu});
     ASSERT_TRUE(s.converged) << ratio;
     EXPECT_NEAR(s.impulse[0], normal_force * dt, 1e-15);
@@ -125,7 +127,7 @@ Eigen::VectorXd enumerate_planar(const Eigen::MatrixXd& w, const Eigen::VectorXd
         rhs[n] = -b[n];
         a.row(t) = w.row(t);
         rhs[t] = -b[t];
-      } else {  // slip: v_n = 0, lambda_t1 = -+ mu lambda_n
+      } else {                                    // slip: v_n = 0, lambda_t1 = -+ mu lambda_n
         const double sign = s == 2 ? 1.0 : -1.0;  // slip velocity along +t1 or -t1
         a.row(n) = w.row(n);
         rhs[n] = -b[n];
@@ -276,8 +278,8 @@ TEST(FrictionSolver, StronglyCoupledContactsAlongAStiffWireConverge) {
   EXPECT_LT((s.impulse - plain.impulse).norm(), 1e-4 * plain.impulse.norm());
   EXPECT_TRUE(s.refined);
   EXPECT_LT(s.iterations, plain.iterations);
-  std::cout << "stiff wire, 20 contacts: " << s.iterations << " sweeps with the active-set refinement, " << plain.iterations
-            << " without\n";
+  std::cout << "stiff wire, 20 contacts: " << s.iterations << " sweeps with the active-set refinement, "
+            << plain.iterations << " without\n";
 }
 
 // The active-set refinement's Newton steps: a sliding contact coupled to a stuck one and to a separated one, from
@@ -288,9 +290,9 @@ TEST(FrictionSolver, ActiveSetRefinementSolvesSlidingCoupledContactsExactly) {
   const int k = 3;
   const Eigen::MatrixXd w = random_spd(3 * k, rng, 0.4);
   Eigen::VectorXd b(3 * k);
-  b << -1.0, 2.0, 1.0,   // pressed in and driven sideways hard: slides
-      -1.0, 0.01, 0.0,   // pressed in, barely driven: sticks
-      1.0, 0.3, 0.0;     // moving away: separates
+  b << -1.0, 2.0, 1.0,  // pressed in and driven sideways hard: slides
+      -1.0, 0.01, 0.0,  // pressed in, barely driven: sticks
+      1.0, 0.3, 0.0;    // moving away: separates
   const std::vector<double> mu = {0.2, 0.5, 0.3};
   FrictionSolverOptions options;
   options.tolerance = 1e-14;
@@ -312,7 +314,8 @@ TEST(FrictionSolver, ActiveSetRefinementSolvesSlidingCoupledContactsExactly) {
   EXPECT_GT(v[6], 0.0);
   EXPECT_TRUE(s.refined);
   EXPECT_EQ(s.iterations, 0);
-  std::cout << "refined: " << s.refined << " after " << s.iterations << " sweeps; sweeps alone: " << plain.iterations << "\n";
+  std::cout << "refined: " << s.refined << " after " << s.iterations << " sweeps; sweeps alone: " << plain.iterations
+            << "\n";
 }
 
 TEST(FrictionSolver, RejectsInconsistentInput) {

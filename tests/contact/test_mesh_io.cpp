@@ -94,11 +94,18 @@ TEST(MeshCheck, OpenTubeReportsBothEndsAsBoundaryLoops) {
 
 TEST(MeshCheck, NonManifoldDegenerateAndNearDuplicatesAreCountedAndSurvived) {
   TriangleMesh m;
-  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1},
-                {2, 0, 0}, {3, 0, 0},                    // with vertex 1: a zero-area triangle
-                {1 + 1e-13, 1e-13, 0}};                   // a near copy of vertex 1
-  m.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4},         // edge 0-1 shared by three triangles
-                 {1, 5, 6},                               // collinear: degenerate
+  m.vertices = {{0, 0, 0},
+                {1, 0, 0},
+                {0, 1, 0},
+                {0, -1, 0},
+                {0, 0, 1},
+                {2, 0, 0},
+                {3, 0, 0},               // with vertex 1: a zero-area triangle
+                {1 + 1e-13, 1e-13, 0}};  // a near copy of vertex 1
+  m.triangles = {{0, 1, 2},
+                 {1, 0, 3},
+                 {0, 1, 4},  // edge 0-1 shared by three triangles
+                 {1, 5, 6},  // collinear: degenerate
                  {7, 2, 5}};
   const LoadedMesh loaded = place_mesh(m, MeshPlacement{}, "generated");
   EXPECT_EQ(loaded.report.non_manifold_edges, 1u);
@@ -191,7 +198,7 @@ TEST(MeshIo, SharedAortaMatchesItsDescription) {
   EXPECT_NEAR(b.upper.y(), 0.0436, 1e-4);
   EXPECT_NEAR(b.lower.z(), -0.0293, 1e-4);
   EXPECT_NEAR(b.upper.z(), 0.3686, 1e-4);
-  EXPECT_GE(loaded.report.boundary_loops, 2u);  // the vessel ends are open
+  EXPECT_GE(loaded.report.boundary_loops, 2u);                          // the vessel ends are open
   EXPECT_GT(loaded.report.duplicate_vertices, loaded.report.vertices);  // STL repeats corners
   RecordProperty("report", loaded.report.summary());
   std::cout << "aorta: " << loaded.report.summary() << "\n";

@@ -113,7 +113,8 @@ TEST(SweptCheck, SharedAortaAgreesWithDenseSubstepping) {
     for (int s = 0; s <= substeps && first < 0; ++s) {
       const double f = static_cast<double>(s) / substeps;
       for (std::size_t i = 0; i + 1 < before.size() && first < 0; ++i) {
-        const Eigen::Vector3d a = before[i] + f * (after[i] - before[i]), b = before[i + 1] + f * (after[i + 1] - before[i + 1]);
+        const Eigen::Vector3d a = before[i] + f * (after[i] - before[i]),
+                              b = before[i + 1] + f * (after[i + 1] - before[i + 1]);
         for (const int t : reachable)
           if (segment_triangle_intersection(a, b, mesh.vertex(t, 0), mesh.vertex(t, 1), mesh.vertex(t, 2)) >= 0.0) {
             first = s;

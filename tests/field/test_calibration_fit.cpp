@@ -139,9 +139,10 @@ TEST(CalibrationFit, RefinesAPerturbedNavionGeometryBackToTheCalibration) {
   // Coil 0's two nearly opposite dipoles make this a badly conditioned problem; the refinement must still move
   // the geometry most of the way back.
   EXPECT_LT(refined, 0.1 * linear_only);
-  std::printf("Navion geometry refit from a perturbed start: held-out worst %.3g of |b| (linear fit alone %.3g), %d "
-              "iterations\n",
-              refined, linear_only, fit.iterations);
+  std::printf(
+      "Navion geometry refit from a perturbed start: held-out worst %.3g of |b| (linear fit alone %.3g), %d "
+      "iterations\n",
+      refined, linear_only, fit.iterations);
 }
 
 }  // namespace

@@ -165,8 +165,9 @@ TEST(EmnsFactory, CoilsFromAListMatchTheWindingModel) {
   winding_field(w, p, b, G);
   EXPECT_LT((e->sample(p).b - 3.0 * b).norm(), 1e-15);
   // A coil without a limit next to one with a limit: only the limited coil is held.
-  auto mixed = emns_from("emns: {type: coils, coils: [{position: [0, 0, -0.3], axis: [0, 0, 1], radius: 0.05, "
-                         "max_current: 1}, {position: [0, -0.3, 0], axis: [0, 1, 0], radius: 0.05}], saturation: clip}");
+  auto mixed = emns_from(
+      "emns: {type: coils, coils: [{position: [0, 0, -0.3], axis: [0, 0, 1], radius: 0.05, "
+      "max_current: 1}, {position: [0, -0.3, 0], axis: [0, 1, 0], radius: 0.05}], saturation: clip}");
   mixed->command(Eigen::Vector3d(0, 0.001, 0.001), Eigen::Vector3d::Zero());
   EXPECT_LE(std::abs(mixed->currents()[0]), 1.0 + 1e-12);
   EXPECT_GT(std::abs(mixed->currents()[1]), 1.0);

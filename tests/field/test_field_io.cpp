@@ -45,7 +45,8 @@ TEST(FieldIo, ActuationCsvHasTheGoldenLayoutAndValues) {
     for (Eigen::Index c = 12; c < 27; ++c) scale_G = std::max(scale_G, std::abs(golden.values(r, c)));
     for (Eigen::Index c = 3; c < 27; ++c) {
       const double scale = c < 12 ? scale_A : scale_G;
-      EXPECT_LE(std::abs(ours.values(r, c) - golden.values(r, c)), 1e-12 * scale + 1e-15) << ours.header[static_cast<std::size_t>(c)] << " row " << r;
+      EXPECT_LE(std::abs(ours.values(r, c) - golden.values(r, c)), 1e-12 * scale + 1e-15)
+          << ours.header[static_cast<std::size_t>(c)] << " row " << r;
     }
   }
 }

@@ -143,10 +143,8 @@ TEST(Mpem, MatchesNavionGoldenVectorsOfTheReferenceLibrary) {
 
       if (row(col("has_ops")) == 1.0) {
         ++ops_rows;
-        const Eigen::Vector3d BI_ref(golden.at(r, col("Bx_I")), golden.at(r, col("By_I")),
-                                     golden.at(r, col("Bz_I")));
-        const Eigen::Vector3d IB_ref(golden.at(r, col("I0_B")), golden.at(r, col("I1_B")),
-                                     golden.at(r, col("I2_B")));
+        const Eigen::Vector3d BI_ref(golden.at(r, col("Bx_I")), golden.at(r, col("By_I")), golden.at(r, col("Bz_I")));
+        const Eigen::Vector3d IB_ref(golden.at(r, col("I0_B")), golden.at(r, col("I1_B")), golden.at(r, col("I2_B")));
         const Eigen::Vector3d BI = field_for_currents(cal, p, Eigen::Vector3d(1, -2, 3)).b;
         const Eigen::VectorXd IB = currents_for_field(A, Eigen::Vector3d(0.01, 0.02, -0.005)).currents;
         EXPECT_LE((BI - BI_ref).norm(), 1e-10 * BI_ref.norm()) << "point " << r;

@@ -70,8 +70,8 @@ SceneSource scene_source() { return SceneSource::from_yaml(kScene, "identify-pla
 // back (one sine period over the run), while the advancer pushes over the first quarter (a 1 - cos speed
 // profile, 40 mm in all). The tip sweeps about +-75 mm across the plate,
 // clear of its side walls.
-constexpr double kField = 0.005;                          // T
-constexpr double kSteerAngle = std::numbers::pi / 2.0;    // rad
+constexpr double kField = 0.005;                        // T
+constexpr double kSteerAngle = std::numbers::pi / 2.0;  // rad
 
 InputSchedule calibration_inputs() {
   const std::filesystem::path file = test::temp_file("identify_inputs.csv");
@@ -181,14 +181,15 @@ TEST(Identify, RecoversBothModuliFromAStartHalfOff) {
   EXPECT_NEAR(progress.back().values[1], result.parameters[1].value, 1e-9 * kDistalModulus);
   EXPECT_NEAR(progress.back().mean_position_error, result.fit.mean_position_error, 1e-12);
 
-  std::printf("identify: E_proximal %.4g (%.2f %%), E_distal %.4g (%.2f %%); errors %.3f mm, %.3f deg "
-              "(truth %.3f mm, %.3f deg; start %.2f mm, %.2f deg); %d iterations, %ld simulations, %.2f s\n",
-              result.parameters[0].value, 100.0 * (result.parameters[0].value / kProximalModulus - 1.0),
-              result.parameters[1].value, 100.0 * (result.parameters[1].value / kDistalModulus - 1.0),
-              1e3 * result.fit.mean_position_error, 180.0 / std::numbers::pi * result.fit.mean_angle_error,
-              1e3 * truth.mean_position_error, 180.0 / std::numbers::pi * truth.mean_angle_error,
-              1e3 * result.start.mean_position_error, 180.0 / std::numbers::pi * result.start.mean_angle_error,
-              result.iterations, result.simulations, result.wall_time);
+  std::printf(
+      "identify: E_proximal %.4g (%.2f %%), E_distal %.4g (%.2f %%); errors %.3f mm, %.3f deg "
+      "(truth %.3f mm, %.3f deg; start %.2f mm, %.2f deg); %d iterations, %ld simulations, %.2f s\n",
+      result.parameters[0].value, 100.0 * (result.parameters[0].value / kProximalModulus - 1.0),
+      result.parameters[1].value, 100.0 * (result.parameters[1].value / kDistalModulus - 1.0),
+      1e3 * result.fit.mean_position_error, 180.0 / std::numbers::pi * result.fit.mean_angle_error,
+      1e3 * truth.mean_position_error, 180.0 / std::numbers::pi * truth.mean_angle_error,
+      1e3 * result.start.mean_position_error, 180.0 / std::numbers::pi * result.start.mean_angle_error,
+      result.iterations, result.simulations, result.wall_time);
 }
 
 TEST(Identify, TheFitDoesNotDependOnTheNumberOfJobs) {
@@ -281,8 +282,8 @@ TEST(Identify, BadOptionsAreInputErrors) {
   expect_input_error([&] { parse_fit_parameter("segments[0].youngs_modulus", s, "--fit"); },
                      "segments[0].youngs_modulus", "segments[i].young_modulus");
   expect_input_error([&] { parse_fit_parameter("stiffness", s, "--fit"); }, "stiffness", "a parameter name");
-  expect_input_error([&] { parse_fit_parameter("segments[2].young_modulus", s, "--fit"); },
-                     "segments[2].young_modulus", "an index below 2");
+  expect_input_error([&] { parse_fit_parameter("segments[2].young_modulus", s, "--fit"); }, "segments[2].young_modulus",
+                     "an index below 2");
   expect_input_error([&] { parse_fit_parameter("magnets[99999999999].remanence", s, "--fit"); },
                      "magnets[99999999999].remanence", "an index below 3");
   expect_input_error([&] { parse_fit_parameters("magnets[*].remanence,magnets[1].remanence", s, "--fit"); },

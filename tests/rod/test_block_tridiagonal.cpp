@@ -42,7 +42,8 @@ TEST(BlockTridiagonal, SolvesLikeADenseLU) {
   // A right-hand side zero below node 4, the solution wanted from node 2 on (the contact compliance's partial
   // solves): the same entries as the full solve, bit for bit.
   std::vector<Vector6d> full(static_cast<std::size_t>(n), Vector6d::Zero()), partial = full;
-  for (int i = 4; i < n; ++i) full[static_cast<std::size_t>(i)] = partial[static_cast<std::size_t>(i)] = Vector6d::Random();
+  for (int i = 4; i < n; ++i)
+    full[static_cast<std::size_t>(i)] = partial[static_cast<std::size_t>(i)] = Vector6d::Random();
   A.solve(full);
   A.solve_from(partial, 2, 4);
   for (int i = 2; i < n; ++i) {
@@ -127,7 +128,6 @@ TEST(BlockTridiagonal, RowsBelowFirstAreLeftOut) {
   EXPECT_EQ(A.diag(2), Matrix6d::Zero());
 }
 
-
 // The fast factorisation (3x3-block Schur inverses where well conditioned, Gauss-Jordan otherwise) and solve against
 // the plain block Thomas algorithm with Eigen's LU, on random matrices shaped like a rod's Newton matrix: the
 // translation rows 1e6 times the rotation rows, symmetric positive definite diagonal blocks, leading rows left out.
@@ -164,7 +164,8 @@ TEST(BlockTridiagonal, MatchesThePlainReference) {
     std::vector<Vector6d> x = b;
     A.solve(x);
     double largest = 0.0;
-    for (int i = first; i < n; ++i) largest = std::max(largest, (*ref)[static_cast<std::size_t>(i)].cwiseAbs().maxCoeff());
+    for (int i = first; i < n; ++i)
+      largest = std::max(largest, (*ref)[static_cast<std::size_t>(i)].cwiseAbs().maxCoeff());
     for (int i = first; i < n; ++i) {
       const auto u = static_cast<std::size_t>(i);
       EXPECT_LT((x[u] - (*ref)[u]).cwiseAbs().maxCoeff(), 4e-15 * largest) << "case " << k << " node " << i;

@@ -109,8 +109,10 @@ TEST_P(CosseratTangent, MatchesGradientDifferences) {
         const Eigen::Matrix3d a = T.block<3, 3>(3 * i, 3 * j);
         const Eigen::Matrix3d b = fd.block<3, 3>(3 * i, 3 * j);
         const double scale = std::max(T.block<3, 12>(3 * i, 0).cwiseAbs().maxCoeff(), 1e-300);
-        EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 2e-5 * scale) << "bend " << bend << " block " << i << "," << j
-                                                             << "\nanalytic\n" << a << "\nfd\n" << b;
+        EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 2e-5 * scale)
+            << "bend " << bend << " block " << i << "," << j << "\nanalytic\n"
+            << a << "\nfd\n"
+            << b;
       }
   }
 }
@@ -167,7 +169,9 @@ TEST(MagneticDipole, WrenchIsMinusEnergyGradientAndJacobianIsExact) {
     EXPECT_NEAR(w.wrench[k], -energy_fd, 1e-8 * w.wrench.cwiseAbs().maxCoeff()) << "dof " << k;
     const Vector6d col = (wp.wrench - wm.wrench) / (2 * eps);
     EXPECT_LT((w.jacobian.col(k) - col).cwiseAbs().maxCoeff(), 1e-6 * w.jacobian.cwiseAbs().maxCoeff())
-        << "dof " << k << "\n" << w.jacobian.col(k).transpose() << "\n" << col.transpose();
+        << "dof " << k << "\n"
+        << w.jacobian.col(k).transpose() << "\n"
+        << col.transpose();
   }
 }
 
@@ -316,11 +320,13 @@ TEST(BackwardEuler, NewtonMatrixAfterAStepIsTheConvergedOne) {
     EXPECT_LT(diff, 1e-4 * size) << "step " << k;
     // The Newton correction left at the converged state is below the tolerance (1e-6 element lengths).
     std::vector<Vector6d> correction(residual.size());
-    for (std::size_t i = 0; i < residual.size(); ++i) correction[i] = i == 0 ? Vector6d::Zero() : Vector6d(-residual[i]);
+    for (std::size_t i = 0; i < residual.size(); ++i)
+      correction[i] = i == 0 ? Vector6d::Zero() : Vector6d(-residual[i]);
     fresh.solve(correction);
     double largest = 0.0;
     const double element = rod.total_length() / static_cast<double>(rod.elements.size());
-    for (const Vector6d& d : correction) largest = std::max({largest, d.head<3>().norm() / element, d.tail<3>().norm()});
+    for (const Vector6d& d : correction)
+      largest = std::max({largest, d.head<3>().norm() / element, d.tail<3>().norm()});
     EXPECT_LT(largest, 1e-6) << "step " << k;
   }
 }

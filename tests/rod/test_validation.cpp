@@ -121,10 +121,11 @@ TEST(Validation, EndCoupleCircularArc) {
         const PlanarResult r = end_couple(n, phi, strength);
         const double angle_error = std::abs(r.tip_angle - theta) / theta;
         const double position_error = (r.tip - exact_tip).norm() / L;
-        RecordProperty("phi" + std::to_string(int(phi_deg)) + "_B" + std::to_string(strength) + "_n" + std::to_string(n),
-                       std::to_string(position_error));
-        std::printf("end couple phi %5.1f B %.3f n %2d: theta %.5f angle err %.2e  tip err %.2e L\n", phi_deg,
-                    strength, n, theta, angle_error, position_error);
+        RecordProperty(
+            "phi" + std::to_string(int(phi_deg)) + "_B" + std::to_string(strength) + "_n" + std::to_string(n),
+            std::to_string(position_error));
+        std::printf("end couple phi %5.1f B %.3f n %2d: theta %.5f angle err %.2e  tip err %.2e L\n", phi_deg, strength,
+                    n, theta, angle_error, position_error);
         EXPECT_LT(angle_error, 1e-6);
         if (n >= 20) {
           EXPECT_LT(position_error, 5e-3);
@@ -162,9 +163,9 @@ TEST(Validation, HardMagneticElastica) {
     });
     const double angle_error = std::abs(planar_angle(state.orientation.back()) - ref.tip_angle) / ref.tip_angle;
     const double deflection_error = std::abs(state.position.back().y() - ref.tip.y()) / ref.tip.y();
-    std::printf("hard-magnetic elastica phi %.0f lambda L^2 %.2f: tip angle %.4f (ref %.4f) err %.2e, deflection err %.2e\n",
-                phi_deg, lambda * L * L, planar_angle(state.orientation.back()), ref.tip_angle, angle_error,
-                deflection_error);
+    std::printf(
+        "hard-magnetic elastica phi %.0f lambda L^2 %.2f: tip angle %.4f (ref %.4f) err %.2e, deflection err %.2e\n",
+        phi_deg, lambda * L * L, planar_angle(state.orientation.back()), ref.tip_angle, angle_error, deflection_error);
     EXPECT_LT(angle_error, 5e-3);
     EXPECT_LT(deflection_error, 5e-3);
   }
@@ -193,11 +194,13 @@ TEST(Validation, HeavyCantileverLargeDeflection) {
       for (auto& v : state.angular_velocity) v.setZero();
       s.step(state, 1e3, field, test::clamp_at(Pose{}));
     }
-    const double angle_error = std::abs(planar_angle(state.orientation.back()) - ref.tip_angle) / std::abs(ref.tip_angle);
+    const double angle_error =
+        std::abs(planar_angle(state.orientation.back()) - ref.tip_angle) / std::abs(ref.tip_angle);
     const double deflection_error = std::abs(state.position.back().y() - ref.tip.y()) / std::abs(ref.tip.y());
-    std::printf("heavy cantilever wL^3/EI %.1f: tip angle %.4f (ref %.4f) err %.2e, deflection %.5f (ref %.5f) err %.2e\n",
-                load, planar_angle(state.orientation.back()), ref.tip_angle, angle_error, state.position.back().y(),
-                ref.tip.y(), deflection_error);
+    std::printf(
+        "heavy cantilever wL^3/EI %.1f: tip angle %.4f (ref %.4f) err %.2e, deflection %.5f (ref %.5f) err %.2e\n",
+        load, planar_angle(state.orientation.back()), ref.tip_angle, angle_error, state.position.back().y(),
+        ref.tip.y(), deflection_error);
     EXPECT_LT(angle_error, 5e-3);
     EXPECT_LT(deflection_error, 5e-3);
   }
@@ -220,7 +223,8 @@ TEST(Validation, FirstBendingFrequencyAndEnergyDecay) {
   StepLoads loads = test::clamp_at(Pose{});
   loads.node_wrench.assign(static_cast<std::size_t>(rod.nodes()), Vector6d::Zero());
   loads.node_wrench.back()[1] = 3.0 * EI * 1e-3 * L / (L * L * L);
-  test::solve_static(stepper, state, field, loads, [](double) {}, 1, 3);
+  test::solve_static(
+      stepper, state, field, loads, [](double) {}, 1, 3);
   for (auto& v : state.velocity) v.setZero();
   for (auto& v : state.angular_velocity) v.setZero();
   const StepLoads free = test::clamp_at(Pose{});

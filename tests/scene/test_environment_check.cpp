@@ -22,13 +22,19 @@ namespace fs = std::filesystem;
 Scene scene_with(const fs::path& mesh, const std::string& placement, const std::string& entry,
                  const std::string& insertion = "0.01") {
   const fs::path file = test::temp_file("environment_check_scene.yaml");
-  std::ofstream(file) << "instrument:\n"
-                         "  base: {position: " << entry << ", orientation: [0, 0, 0, 1]}\n"
-                         "  insertion: " << insertion << "\n"
-                         "  segments:\n"
-                         "    - {length: 0.05, outer_diameter: 1.0e-3, inner_diameter: 0, young_modulus: 1e8, elements: 10}\n"
-                         "environment:\n"
-                         "  - {mesh: " << mesh.string() << placement << "}\n";
+  std::ofstream(file)
+      << "instrument:\n"
+         "  base: {position: "
+      << entry
+      << ", orientation: [0, 0, 0, 1]}\n"
+         "  insertion: "
+      << insertion
+      << "\n"
+         "  segments:\n"
+         "    - {length: 0.05, outer_diameter: 1.0e-3, inner_diameter: 0, young_modulus: 1e8, elements: 10}\n"
+         "environment:\n"
+         "  - {mesh: "
+      << mesh.string() << placement << "}\n";
   return load_scene(file);
 }
 
@@ -57,7 +63,8 @@ TEST(EnvironmentCheck, AcceptsAnEntryInTheLumenWithNormalsIntoIt) {
 }
 
 TEST(EnvironmentCheck, NormalsOutOfTheLumenNameFlipNormals) {
-  EXPECT_EQ(rejected_key(scene_with(box_file("outward", 1.0, false), "", "[-0.03, 0, 0]")), "environment[0].flip_normals");
+  EXPECT_EQ(rejected_key(scene_with(box_file("outward", 1.0, false), "", "[-0.03, 0, 0]")),
+            "environment[0].flip_normals");
   EXPECT_EQ(rejected_key(scene_with(box_file("inward", 1.0, true), ", flip_normals: true", "[-0.03, 0, 0]")),
             "environment[0].flip_normals");
   // An open tube (no caps) whose normals point out of its lumen: its winding number
@@ -67,7 +74,8 @@ TEST(EnvironmentCheck, NormalsOutOfTheLumenNameFlipNormals) {
   const std::string inside = "[0, 0, 0.05]";
   const auto along_z = [&](const std::string& placement) {
     Scene s = scene_with(tube, placement, inside);
-    s.instrument.base.orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ());
+    s.instrument.base.orientation =
+        Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ());
     return rejected_key(s);
   };
   EXPECT_EQ(along_z(""), "");
@@ -78,7 +86,8 @@ TEST(EnvironmentCheck, ImplausibleSizesNameScale) {
   // Millimetres read as metres: a 100 m box.
   EXPECT_EQ(rejected_key(scene_with(box_file("mm", 1e-3, true), "", "[-30, 0, 0]")), "environment[0].scale");
   // Metres scaled as if they were millimetres: a 0.1 mm box, smaller than the instrument.
-  EXPECT_EQ(rejected_key(scene_with(box_file("m", 1.0, true), ", scale: 0.001", "[-3e-5, 0, 0]")), "environment[0].scale");
+  EXPECT_EQ(rejected_key(scene_with(box_file("m", 1.0, true), ", scale: 0.001", "[-3e-5, 0, 0]")),
+            "environment[0].scale");
   EXPECT_EQ(rejected_key(scene_with(box_file("mm", 1e-3, true), ", scale: 0.001", "[-0.03, 0, 0]")), "");
 }
 
@@ -92,7 +101,8 @@ TEST(EnvironmentCheck, ReportsOpenBoundaries) {
   const fs::path tube = test::temp_file("tube.stl");
   test::write_binary_stl(tube, test::make_tube(0.005, 0.1, 24, 20));
   Scene s = scene_with(tube, "", "[0, 0, 0.05]");
-  s.instrument.base.orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ());
+  s.instrument.base.orientation =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ());
   const CheckedEnvironment e = checked_environment_mesh(s, s.instrument.base, 0.01, 0.5e-3);
   ASSERT_EQ(e.reports.size(), 1u);
   EXPECT_EQ(e.reports[0].mesh.boundary_loops, 2u);  // the tube's two open ends

@@ -47,7 +47,8 @@ TEST(Presets, MatchTableOne) {
     EXPECT_DOUBLE_EQ(distal.young_modulus, row.e_distal_mpa * 1e6);
     EXPECT_DOUBLE_EQ(proximal.young_modulus, row.e_proximal_mpa * 1e6);
     EXPECT_EQ(distal.elements, row.distal_nodes);
-    EXPECT_NEAR(proximal.elements / (proximal.length * 100.0), row.proximal_nodes_per_cm, 0.5 / (proximal.length * 100.0) + 1e-9);  // rounded to whole elements
+    EXPECT_NEAR(proximal.elements / (proximal.length * 100.0), row.proximal_nodes_per_cm,
+                0.5 / (proximal.length * 100.0) + 1e-9);  // rounded to whole elements
     EXPECT_DOUBLE_EQ(p.time_step, row.dt);
     EXPECT_DOUBLE_EQ(p.friction, row.friction);
     ASSERT_EQ(static_cast<int>(p.magnets.size()), row.magnets);

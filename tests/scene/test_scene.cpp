@@ -93,11 +93,12 @@ TEST(Scene, AdvancerForceLimitIsReadAndChecked) {
   const Scene s = parse(replace(kGood, "  insertion: 0.11\n", "  insertion: 0.11\n  advancer: {max_force: 0.5}\n"));
   EXPECT_DOUBLE_EQ(*s.instrument.max_advancer_force, 0.5);
   for (const char* bad : {"-0.1", "0", "1000", ".nan"}) {
-    const std::string e =
-        error_of(replace(kGood, "  insertion: 0.11\n", std::string("  insertion: 0.11\n  advancer: {max_force: ") + bad + "}\n"));
+    const std::string e = error_of(replace(kGood, "  insertion: 0.11\n",
+                                           std::string("  insertion: 0.11\n  advancer: {max_force: ") + bad + "}\n"));
     EXPECT_NE(e.find("scene.yaml: instrument.advancer.max_force"), std::string::npos) << bad << ": " << e;
   }
-  const std::string e = error_of(replace(kGood, "  insertion: 0.11\n", "  insertion: 0.11\n  advancer: {max_forse: 0.5}\n"));
+  const std::string e =
+      error_of(replace(kGood, "  insertion: 0.11\n", "  insertion: 0.11\n  advancer: {max_forse: 0.5}\n"));
   EXPECT_NE(e.find("did you mean 'max_force'"), std::string::npos) << e;
   // Without an advancer (no insertion: the instrument is clamped) a force limit is a mistake.
   const std::string clamped = error_of(replace(kGood, "  insertion: 0.11\n", "  advancer: {max_force: 0.5}\n"));
@@ -110,7 +111,8 @@ TEST(Scene, MissingKeyAndImpossibleValues) {
             std::string::npos);
   EXPECT_NE(error_of(replace(kGood, "inner_diameter: 0.86e-3", "inner_diameter: 1.5e-3")).find("smaller than outer"),
             std::string::npos);
-  EXPECT_NE(error_of(replace(kGood, "type: uniform", "type: unifrom")).find("did you mean 'uniform'"), std::string::npos);
+  EXPECT_NE(error_of(replace(kGood, "type: uniform", "type: unifrom")).find("did you mean 'uniform'"),
+            std::string::npos);
   EXPECT_NE(error_of(replace(kGood, "orientation: [0,0,0,1]", "orientation: [0,0,1,1]")).find("unit quaternion"),
             std::string::npos);
   EXPECT_NE(error_of("name: [unclosed").find("expected valid YAML"), std::string::npos);

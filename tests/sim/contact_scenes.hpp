@@ -24,7 +24,8 @@ inline std::filesystem::path write_stl(const std::string& name, const std::vecto
   for (const Triangle& t : triangles) {
     const Eigen::Vector3d n = (t.b - t.a).cross(t.c - t.a).normalized();
     out << " facet normal " << n.x() << " " << n.y() << " " << n.z() << "\n  outer loop\n";
-    for (const Eigen::Vector3d* v : {&t.a, &t.b, &t.c}) out << "   vertex " << v->x() << " " << v->y() << " " << v->z() << "\n";
+    for (const Eigen::Vector3d* v : {&t.a, &t.b, &t.c})
+      out << "   vertex " << v->x() << " " << v->y() << " " << v->z() << "\n";
     out << "  endloop\n endfacet\n";
   }
   out << "endsolid " << name << "\n";
@@ -33,7 +34,8 @@ inline std::filesystem::path write_stl(const std::string& name, const std::vecto
 
 // A square floor z = height, normal +z (free space above).
 inline std::vector<Triangle> floor_plate(double half, double height) {
-  const Eigen::Vector3d p0(-half, -half, height), p1(half, -half, height), p2(half, half, height), p3(-half, half, height);
+  const Eigen::Vector3d p0(-half, -half, height), p1(half, -half, height), p2(half, half, height),
+      p3(-half, half, height);
   return {{p0, p1, p2}, {p0, p2, p3}};
 }
 
@@ -73,7 +75,8 @@ inline std::vector<Triangle> wall_facing_minus_x(double position, double half) {
 
 // A square ceiling z = height, normal -z (free space below).
 inline std::vector<Triangle> ceiling_plate(double half, double height) {
-  const Eigen::Vector3d p0(-half, -half, height), p1(half, -half, height), p2(half, half, height), p3(-half, half, height);
+  const Eigen::Vector3d p0(-half, -half, height), p1(half, -half, height), p2(half, half, height),
+      p3(-half, half, height);
   return {{p0, p2, p1}, {p0, p3, p2}};
 }
 

@@ -13,11 +13,13 @@ namespace mcrsim::test {
 inline std::string shared_aorta_scene(const std::string& mesh, const std::string& preset) {
   return R"(
 instrument:
-  preset: )" + preset + R"(
+  preset: )" +
+         preset + R"(
   base: {position: [-0.075, -0.001, -0.020], orientation: [0, -0.3826834323650898, 0, 0.9238795325112867]}
   insertion: 0.02
 environment:
-  - {mesh: )" + mesh + ", scale: 0.001, flip_normals: true}\n";
+  - {mesh: )" +
+         mesh + ", scale: 0.001, flip_normals: true}\n";
 }
 inline std::string shared_aorta_inputs() { return "0,0,0,0,0.01\n"; }
 
@@ -31,7 +33,8 @@ instrument:
   insertion: 0.02
 environment:
   - {anatomy: planar_calibration}
-  - {mesh: )" + mesh + ", scale: 0.001, pose: {position: [0, 0, -0.002], orientation: [0, 0, 0, 1]}}\n";
+  - {mesh: )" +
+         mesh + ", scale: 0.001, pose: {position: [0, 0, -0.002], orientation: [0, 0, 0, 1]}}\n";
 }
 // 20 mT sweeping +-60 deg in the plane at 0.1 Hz for 30 s, insertion at 4 mm/s.
 inline std::string shared_planar_inputs() {

@@ -106,10 +106,11 @@ double propped_cantilever_error(int elements) {
   const double reaction = run.total_contact_force().z();
   const double expected = load - 3.0 * ei * h / std::pow(length, 3);
   const double clamp = run.reaction[0][2];
-  std::printf("propped cantilever, %d elements: floor reaction %.6e N, statics %.6e N, error %.2e; clamp %.6e N "
-              "(statics %.6e); %zu contacts, tip at z = %.4f mm\n",
-              elements, reaction, expected, std::abs(reaction - expected) / expected, clamp, load - expected,
-              run.contacts.size(), 1e3 * run.state.position.back().z());
+  std::printf(
+      "propped cantilever, %d elements: floor reaction %.6e N, statics %.6e N, error %.2e; clamp %.6e N "
+      "(statics %.6e); %zu contacts, tip at z = %.4f mm\n",
+      elements, reaction, expected, std::abs(reaction - expected) / expected, clamp, load - expected,
+      run.contacts.size(), 1e3 * run.state.position.back().z());
   // Forces balance: floor + clamp = tip load.
   EXPECT_NEAR(reaction + clamp, load, 1e-6 * load);
   for (const RodContact& c : run.contacts) EXPECT_GE(c.segment, elements - 2);  // at the tip only

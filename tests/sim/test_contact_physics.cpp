@@ -31,12 +31,13 @@ SegmentSpec tube(double length, int elements, double young) {
 struct RodOnFloor {
   explicit RodOnFloor(double friction, double pull)
       : rod(discretize({tube(0.1, 20, 40e6)}, {})),
-        stepper(rod, [] {
-          StepperSettings s;
-          s.gravity = Vector3d(0, 0, -9.81);
-          s.rayleigh_stiffness = 0.0;
-          return s;
-        }()),
+        stepper(rod,
+                [] {
+                  StepperSettings s;
+                  s.gravity = Vector3d(0, 0, -9.81);
+                  s.rayleigh_stiffness = 0.0;
+                  return s;
+                }()),
         contact(CollisionMesh(load_mesh(test::write_stl("floor", test::floor_plate(5.0, 0.0))).mesh), [&] {
           RodContactSettings s;
           s.friction = friction;
@@ -52,7 +53,8 @@ struct RodOnFloor {
     const RodState start = state;
     stepper.step(state, dt, field, loads);
     const auto contacts = contact.correct(rod, start, state, stepper.newton_matrix(), loads);
-    for (std::size_t i = 0; i < state.position.size(); ++i) state.velocity[i] = (state.position[i] - start.position[i]) / dt;
+    for (std::size_t i = 0; i < state.position.size(); ++i)
+      state.velocity[i] = (state.position[i] - start.position[i]) / dt;
     double normal = 0.0;
     friction_x = 0.0;
     for (const RodContact& c : contacts) {
@@ -131,7 +133,8 @@ TEST(ContactPhysics, AxialPullAboveCoulombLimitAcceleratesAtTheNetForce) {
 TEST(ContactPhysics, AnAxisInsideAPostIsPushedOutOfTheFaceItCrossed) {
   const double h = 2e-3;
   TriangleMesh post;
-  for (int k = 0; k < 8; ++k) post.vertices.emplace_back((k & 1) ? 4e-3 : 0.0, (k & 2) ? 5e-3 : -5e-3, (k & 4) ? h : -h);
+  for (int k = 0; k < 8; ++k)
+    post.vertices.emplace_back((k & 1) ? 4e-3 : 0.0, (k & 2) ? 5e-3 : -5e-3, (k & 4) ? h : -h);
   const int faces[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
   for (const auto& f : faces) {  // quads counter-clockwise seen from outside
     post.triangles.emplace_back(f[0], f[1], f[2]);
@@ -148,7 +151,7 @@ TEST(ContactPhysics, AnAxisInsideAPostIsPushedOutOfTheFaceItCrossed) {
   RodState state = start;
   StepLoads loads;
   stepper.step(state, 0.01, UniformField{}, loads);  // a factorised Newton matrix of the straight rod
-  for (auto& p : state.position) p.x() += 1.2e-3;     // the free motion: the tip 0.6 mm inside the post
+  for (auto& p : state.position) p.x() += 1.2e-3;    // the free motion: the tip 0.6 mm inside the post
   const auto contacts = contact.correct(rod, start, state, stepper.newton_matrix(), loads);
   ASSERT_FALSE(contacts.empty());
   for (const RodContact& c : contacts) {

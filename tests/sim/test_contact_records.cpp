@@ -62,10 +62,11 @@ TEST_P(ContactRecords, ObeyCoulombAndComplementarity) {
   const RunResult result = run_scene(scene, plan.inputs, plan.duration, out);
   ASSERT_TRUE(result.finished()) << result.error;
   const RecordCheck r = check_records(out / "contacts.csv", scene.contact.friction, c.gap_tolerance);
-  std::printf("%s: %ld records, f_n != f.n: %ld, |f_t| > mu f_n: %ld (largest |f_t| / mu f_n = %.15f), pulling: %ld, "
-              "open (gap > %.0f um): %ld; end-of-step gaps %.2f .. %.2f um\n",
-              c.scene.c_str(), r.records, r.normal, r.coulomb, r.worst_ratio, r.pulling, 1e6 * c.gap_tolerance, r.open,
-              1e6 * r.deepest, 1e6 * r.widest);
+  std::printf(
+      "%s: %ld records, f_n != f.n: %ld, |f_t| > mu f_n: %ld (largest |f_t| / mu f_n = %.15f), pulling: %ld, "
+      "open (gap > %.0f um): %ld; end-of-step gaps %.2f .. %.2f um\n",
+      c.scene.c_str(), r.records, r.normal, r.coulomb, r.worst_ratio, r.pulling, 1e6 * c.gap_tolerance, r.open,
+      1e6 * r.deepest, 1e6 * r.widest);
   EXPECT_GT(r.records, 100);
   EXPECT_EQ(r.normal, 0);
   EXPECT_EQ(r.coulomb, 0);
@@ -86,7 +87,9 @@ TEST_P(ContactRecords, ObeyCoulombAndComplementarity) {
   }
 }
 
-std::string case_name(const testing::TestParamInfo<Case>& p) { return p.param.scene.substr(0, p.param.scene.find('.')); }
+std::string case_name(const testing::TestParamInfo<Case>& p) {
+  return p.param.scene.substr(0, p.param.scene.find('.'));
+}
 
 INSTANTIATE_TEST_SUITE_P(Shipped, ContactRecords,
                          testing::Values(Case{"planar_vasculature.yaml", 25e-6}, Case{"aortic_arch_medium.yaml", 25e-6},

@@ -74,8 +74,11 @@ environment:
     for (const Vector3d& p : sim.state().position) m = std::max(m, std::hypot(p.y(), p.z()));
     return m;
   }();
-  std::printf("blocked tip: advancer force free %.2e N, blocked %.4f, peak %.4f, final %.4f N, elastic energy %.3e -> %.3e J, buckle %.1f mm, worst gap %.3f radii\n",
-              free_force, first_force, peak_force, sim.advancer_force(), first_energy, sim.energy().elastic, 1e3 * lateral, worst);
+  std::printf(
+      "blocked tip: advancer force free %.2e N, blocked %.4f, peak %.4f, final %.4f N, elastic energy %.3e -> %.3e J, "
+      "buckle %.1f mm, worst gap %.3f radii\n",
+      free_force, first_force, peak_force, sim.advancer_force(), first_energy, sim.energy().elastic, 1e3 * lateral,
+      worst);
   EXPECT_GT(peak_force, 100.0 * std::abs(free_force));  // the blocked tip loads the advancer
   EXPECT_GT(sim.energy().elastic, 2.0 * first_energy);
   EXPECT_GT(lateral, 2e-3);  // the pushed part bowed out sideways
@@ -101,8 +104,10 @@ instrument:
     - {at: 0.0, length: 4e-3, outer_diameter: 1.33e-3, inner_diameter: 0.86e-3, remanence: 1.45}
 environment:
   - {mesh: )" + floor.string() + R"(}
-  - {mesh: )" + ceiling.string() + "}\n");
-  Simulation sim(scene, InputSchedule::load(write_inputs("steered", "0,0,0.02,0.01,0.01\n3,0,-0.02,-0.01,0.01\n6,0.02,0,0.01,0.0\n")));
+  - {mesh: )" + ceiling.string() +
+                                 "}\n");
+  Simulation sim(scene, InputSchedule::load(
+                            write_inputs("steered", "0,0,0.02,0.01,0.01\n3,0,-0.02,-0.01,0.01\n6,0.02,0,0.01,0.0\n")));
   double zmin = 1.0, zmax = -1.0, steered = 0.0;
   for (int k = 0; k < 300; ++k) {
     sim.step();
@@ -139,12 +144,13 @@ TEST_P(SharedAorta, ThirtySecondInsertionStaysInTheLumen) {
     sim.step();
     worst = std::min(worst, worst_surface_gap(sim, collision, 0.665e-3));
   }
-  std::printf("aorta, %s: inserted %.3f m, tip at [%.1f %.1f %.1f] mm, worst surface gap %.3f radii, %.2f contacts/step, "
-              "max contact force %.3f N\n",
-              GetParam().c_str(), sim.inserted_length(), 1e3 * sim.state().position.back().x(),
-              1e3 * sim.state().position.back().y(), 1e3 * sim.state().position.back().z(), worst,
-              static_cast<double>(sim.totals().contacts) / static_cast<double>(sim.totals().steps),
-              sim.totals().max_contact_force);
+  std::printf(
+      "aorta, %s: inserted %.3f m, tip at [%.1f %.1f %.1f] mm, worst surface gap %.3f radii, %.2f contacts/step, "
+      "max contact force %.3f N\n",
+      GetParam().c_str(), sim.inserted_length(), 1e3 * sim.state().position.back().x(),
+      1e3 * sim.state().position.back().y(), 1e3 * sim.state().position.back().z(), worst,
+      static_cast<double>(sim.totals().contacts) / static_cast<double>(sim.totals().steps),
+      sim.totals().max_contact_force);
   EXPECT_GT(worst, -1.0);  // the axis never leaves the lumen
   EXPECT_NEAR(sim.inserted_length(), 0.02 + 0.30, 1e-9);
 }
@@ -183,11 +189,12 @@ TEST(ContactScenarios, ThirtySecondSteeredRunInTheSharedPlanarPhantom) {
       zmax = std::max(zmax, sim.state().position[static_cast<std::size_t>(i)].z());
     }
   }
-  std::printf("shared planar phantom: inserted %.3f m, worst surface gap %.3f radii, heights %.3f .. %.3f mm, tip steered "
-              "%.1f mm, %.2f contacts/step, max contact force %.4f N\n",
-              sim.inserted_length(), worst, 1e3 * zmin, 1e3 * zmax, 1e3 * steered,
-              static_cast<double>(sim.totals().contacts) / static_cast<double>(sim.totals().steps),
-              sim.totals().max_contact_force);
+  std::printf(
+      "shared planar phantom: inserted %.3f m, worst surface gap %.3f radii, heights %.3f .. %.3f mm, tip steered "
+      "%.1f mm, %.2f contacts/step, max contact force %.4f N\n",
+      sim.inserted_length(), worst, 1e3 * zmin, 1e3 * zmax, 1e3 * steered,
+      static_cast<double>(sim.totals().contacts) / static_cast<double>(sim.totals().steps),
+      sim.totals().max_contact_force);
   EXPECT_GT(worst, -0.05);  // no node into a post, a side wall, the floor or the lid by more than 5% of a radius
   EXPECT_GT(zmin, -2e-3);
   EXPECT_LT(zmax, 2e-3);

@@ -15,7 +15,9 @@ namespace mcrsim {
 namespace {
 
 // One Simulation per scene parse (each simulation owns the eMNS it commands).
-Scene fresh_scene() { return load_scene(std::filesystem::path(MCRSIM_SOURCE_DIR) / "scenes" / "planar_calibration.yaml"); }
+Scene fresh_scene() {
+  return load_scene(std::filesystem::path(MCRSIM_SOURCE_DIR) / "scenes" / "planar_calibration.yaml");
+}
 
 // A teleoperator's commands: the field turns and changes magnitude every few steps, the advancer pushes,
 // stops and pulls back; the values are arbitrary doubles, not round decimals.
@@ -57,7 +59,8 @@ TEST(Replay, RecordedInputsReplayBitIdentically) {
     for (int i = 0; i < s.nodes(); ++i) {
       const auto u = static_cast<std::size_t>(i);
       ASSERT_EQ(s.position[u], driven[static_cast<std::size_t>(k)].position[u]) << "step " << k << ", node " << i;
-      ASSERT_EQ(s.orientation[u].coeffs(), driven[static_cast<std::size_t>(k)].orientation[u].coeffs()) << "step " << k << ", node " << i;
+      ASSERT_EQ(s.orientation[u].coeffs(), driven[static_cast<std::size_t>(k)].orientation[u].coeffs())
+          << "step " << k << ", node " << i;
     }
   }
 }

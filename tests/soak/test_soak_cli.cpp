@@ -22,8 +22,8 @@ struct Result {
 
 Result run(const std::string& arguments, const fs::path& dir) {
   const fs::path err = dir / "stderr.txt";
-  const std::string command = "cd '" + dir.string() + "' && '" + std::string(MCRSIM_CLI) + "' " + arguments + " >/dev/null 2>'" +
-                              err.string() + "'";
+  const std::string command = "cd '" + dir.string() + "' && '" + std::string(MCRSIM_CLI) + "' " + arguments +
+                              " >/dev/null 2>'" + err.string() + "'";
   const int status = std::system(command.c_str());
   Result r;
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -40,29 +40,32 @@ nlohmann::json read_json(const fs::path& file) {
 TEST(SoakCli, PlantedFaultGivesReproducersThatRunReplaysBitForBit) {
   const fs::path dir = mcrsim::test::fresh_folder("soak_cli/flipped");
   const std::string scenes = std::string(MCRSIM_SOURCE_DIR) + "/scenes";
-  const Result r = run("soak --episodes 3 --duration 0.4 --jobs 2 --random-vessels 0 --only planar_vasculature --scenes '" +
-                           scenes + "' --inject flipped-walls --out soak",
-                       dir);
+  const Result r =
+      run("soak --episodes 3 --duration 0.4 --jobs 2 --random-vessels 0 --only planar_vasculature --scenes '" + scenes +
+              "' --inject flipped-walls --out soak",
+          dir);
   ASSERT_EQ(r.status, 3) << r.err;
   const nlohmann::json report = read_json(dir / "soak/report.json");
   EXPECT_EQ(report["counts"]["wall_escape"], 3);
   ASSERT_EQ(report["episodes"].size(), 3u);
   for (const auto& e : report["episodes"]) {
-    const fs::path folder = dir / "soak/reproducers" / (std::to_string(e["episode"].get<long>()) + "-planar_vasculature");
+    const fs::path folder =
+        dir / "soak/reproducers" / (std::to_string(e["episode"].get<long>()) + "-planar_vasculature");
     ASSERT_TRUE(fs::exists(folder / "scene.yaml")) << folder;
     const Result replay = run("run scene.yaml --inputs inputs.csv --duration 0.4 --out replay --quiet", folder);
     ASSERT_EQ(replay.status, 0) << replay.err;
     const nlohmann::json summary = read_json(folder / "replay/summary.json");
     EXPECT_EQ(summary["steps"], e["steps"]);
-    for (int k = 0; k < 3; ++k) EXPECT_EQ(summary["final_tip"]["position"][k].get<double>(), e["final_tip"][k].get<double>());
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(summary["final_tip"]["position"][k].get<double>(), e["final_tip"][k].get<double>());
   }
 }
 
 TEST(SoakCli, BadSettingsNameTheFlag) {
   const fs::path dir = mcrsim::test::fresh_folder("soak_cli/bad");
-  for (const std::string flag : {"--episodes=-1", "--duration=nan", "--duration=0", "--budget=inf", "--jobs=-2",
-                                 "--random-vessels=-1", "--max-field=nan", "--min-speed=0.1", "--max-speed=-1",
-                                 "--inject=nothing", "--seed=nan"}) {
+  for (const std::string flag :
+       {"--episodes=-1", "--duration=nan", "--duration=0", "--budget=inf", "--jobs=-2", "--random-vessels=-1",
+        "--max-field=nan", "--min-speed=0.1", "--max-speed=-1", "--inject=nothing", "--seed=nan"}) {
     const Result r = run("soak " + flag + " --out soak", dir);
     EXPECT_EQ(r.status, 2) << flag << ": " << r.err;
     EXPECT_NE(r.err.find(flag.substr(0, flag.find("="))), std::string::npos) << flag << ": " << r.err;
@@ -80,8 +83,10 @@ TEST(MeshChecksCli, SharedAortaWithoutScaleOrFlipNormals) {
   const fs::path dir = mcrsim::test::fresh_folder("soak_cli/j2");
   const auto run_with = [&](const std::string& placement) {
     std::ofstream(dir / "scene.yaml") << "instrument:\n  preset: aa_medium\n"
-                                         "  base: {position: [-0.075, -0.001, -0.020], orientation: [0, -0.3826834323650898, 0, 0.9238795325112867]}\n"
-                                         "  insertion: 0.02\nenvironment:\n  - {mesh: " << mesh.string() << placement << "}\n";
+                                         "  base: {position: [-0.075, -0.001, -0.020], orientation: [0, "
+                                         "-0.3826834323650898, 0, 0.9238795325112867]}\n"
+                                         "  insertion: 0.02\nenvironment:\n  - {mesh: "
+                                      << mesh.string() << placement << "}\n";
     fs::remove_all(dir / "out");
     return run("run scene.yaml --duration 0.1 --out out --quiet", dir);
   };

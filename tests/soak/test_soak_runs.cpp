@@ -69,7 +69,8 @@ TEST(SoakRun, WallsWithFlippedNormalsMakeTheEscapeCheckFire) {
   ASSERT_EQ(r.failed(), 6);
   for (const EpisodeResult& e : r.episodes) {
     ASSERT_FALSE(e.findings.empty());
-    const auto escape = std::find_if(e.findings.begin(), e.findings.end(), [](const Finding& f) { return f.kind == "wall_escape"; });
+    const auto escape =
+        std::find_if(e.findings.begin(), e.findings.end(), [](const Finding& f) { return f.kind == "wall_escape"; });
     ASSERT_NE(escape, e.findings.end()) << e.index;
     EXPECT_EQ(escape->step, 0);  // already the initial state is behind the (flipped) walls
     EXPECT_TRUE(fs::exists(e.reproducer / "failure.json"));
@@ -87,7 +88,8 @@ TEST(SoakRun, CoulombCheckedWithoutFrictionFiresOnEveryEpisodeWithFriction) {
   for (const EpisodeResult& e : r.episodes) {
     if (e.contact_records == 0) continue;
     ++with_contacts;
-    const bool coulomb = std::any_of(e.findings.begin(), e.findings.end(), [](const Finding& f) { return f.kind == "coulomb"; });
+    const bool coulomb =
+        std::any_of(e.findings.begin(), e.findings.end(), [](const Finding& f) { return f.kind == "coulomb"; });
     EXPECT_TRUE(coulomb) << "episode " << e.index << " had " << e.contact_records << " records";
   }
   EXPECT_GE(with_contacts, 4);

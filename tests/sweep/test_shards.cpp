@@ -42,7 +42,8 @@ std::vector<std::vector<std::string>> cells_without_wall_times(const std::filesy
 
 SweepOptions three_designs(const std::filesystem::path& dir, const std::string& out) {
   const auto scene = test::write_file(dir / "scene.yaml", test::kCantileverScene);
-  const auto inputs = test::write_file(dir / "inputs.csv", "t,bx,by,bz,insertion_speed\n0,0.02,0,0,0\n0.2,0,0.02,0,0\n");
+  const auto inputs =
+      test::write_file(dir / "inputs.csv", "t,bx,by,bz,insertion_speed\n0,0.02,0,0,0\n0.2,0,0.02,0,0\n");
   return {scene,
           {parse_sweep_parameter("instrument.segments[1].length=0.014,0.034,0.054"),
            parse_sweep_parameter("instrument.segments[1].node_density=150")},

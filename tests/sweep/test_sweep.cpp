@@ -56,8 +56,8 @@ TEST(Sweep, AMissingKeyStopsTheSweepBeforeAnyRun) {
 TEST(Sweep, ParallelRunsEqualSerialRunsBitForBit) {
   const auto dir = test::fresh_dir("");
   const auto scene = test::write_file(dir / "scene.yaml", test::kCantileverScene);
-  const auto inputs = test::write_file(dir / "inputs.csv",
-                                       "t,bx,by,bz,insertion_speed\n0,0.02,0,0,0\n0.5,0,0.02,0,0\n1.0,-0.0141,0.0141,0,0\n");
+  const auto inputs = test::write_file(
+      dir / "inputs.csv", "t,bx,by,bz,insertion_speed\n0,0.02,0,0,0\n0.5,0,0.02,0,0\n1.0,-0.0141,0.0141,0,0\n");
   // Coarse distal elements keep the test quick under sanitizers.
   const std::vector<SweepParameter> parameters{parse_sweep_parameter("instrument.segments[1].length=0.014,0.034,0.054"),
                                                parse_sweep_parameter("instrument.segments[1].node_density=150")};
@@ -136,7 +136,9 @@ ArcReference magnet_cantilever(double distal_length) {
   for (int k = 0; k < 2; ++k) {
     const double kappa = couple / stiffness[k];
     const double turned = kappa * lengths[k];
-    tip += Eigen::Vector3d(std::sin(heading + turned) - std::sin(heading), std::cos(heading) - std::cos(heading + turned), 0) / kappa;
+    tip += Eigen::Vector3d(std::sin(heading + turned) - std::sin(heading),
+                           std::cos(heading) - std::cos(heading + turned), 0) /
+           kappa;
     heading += turned;
   }
   return {theta, tip};
@@ -146,7 +148,8 @@ TEST(Sweep, LongerSoftDistalSegmentDeflectsAsTheClosedFormSays) {
   const auto dir = test::fresh_dir("");
   const auto scene = test::write_file(dir / "scene.yaml", test::kCantileverScene);
   // 1.2 s: the damped rod has settled to 1e-9 m by 1 s.
-  SweepOptions o{scene, {parse_sweep_parameter("instrument.segments[1].length=0.014,0.034,0.054")}, {}, 1.2, 2, dir / "out"};
+  SweepOptions o{scene,      {parse_sweep_parameter("instrument.segments[1].length=0.014,0.034,0.054")}, {}, 1.2, 2,
+                 dir / "out"};
   const auto rows = run_sweep(o);
   ASSERT_EQ(rows.size(), 3u);
   double previous = 0.0;
@@ -168,7 +171,8 @@ TEST(Sweep, LongerSoftDistalSegmentDeflectsAsTheClosedFormSays) {
 TEST(Sweep, PlotsTheDesignsSideBySide) {
   const auto dir = test::fresh_dir("");
   const auto scene = test::write_file(dir / "scene.yaml", test::kCantileverScene);
-  SweepOptions o{scene, {parse_sweep_parameter("instrument.segments[1].young_modulus=40e6,170e6")}, {}, 0.1, 2, dir / "out"};
+  SweepOptions o{scene,      {parse_sweep_parameter("instrument.segments[1].young_modulus=40e6,170e6")}, {}, 0.1, 2,
+                 dir / "out"};
   run_sweep(o);
   const std::string why = plot_sweep(o.out);
   if (why.find("matplotlib") != std::string::npos || why.find("cannot run") != std::string::npos) {

@@ -59,7 +59,8 @@ TEST(VtkExport, ShapesRoundTripThroughAnXmlParser) {
   XMLDocument pvd;
   ASSERT_EQ(pvd.LoadFile(result.collection.string().c_str()), tinyxml2::XML_SUCCESS);
   std::vector<std::pair<double, std::string>> entries;
-  for (const XMLElement* d = pvd.FirstChildElement("VTKFile")->FirstChildElement("Collection")->FirstChildElement("DataSet");
+  for (const XMLElement* d =
+           pvd.FirstChildElement("VTKFile")->FirstChildElement("Collection")->FirstChildElement("DataSet");
        d; d = d->NextSiblingElement("DataSet")) {
     entries.emplace_back(d->DoubleAttribute("timestep"), d->Attribute("file"));
   }
@@ -97,7 +98,8 @@ TEST(VtkExport, ShapesRoundTripThroughAnXmlParser) {
       EXPECT_NEAR(tangent[k], std::cos(phi), 1e-12);
       EXPECT_NEAR(tangent[k + 1], std::sin(phi), 1e-12);
       EXPECT_NEAR(tangent[k + 2], 0.0, 1e-12);
-      if (n > 0) length += std::hypot(points[k] - points[k - 3], points[k + 1] - points[k - 2], points[k + 2] - points[k - 1]);
+      if (n > 0)
+        length += std::hypot(points[k] - points[k - 3], points[k + 1] - points[k - 2], points[k + 2] - points[k - 1]);
       EXPECT_NEAR(arc[static_cast<std::size_t>(n)], length, 1e-15);
     }
   }

@@ -29,7 +29,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 constexpr double kFps = 25.0;
-constexpr int kSteps = 26;       // t = 0 .. 1 s
+constexpr int kSteps = 26;  // t = 0 .. 1 s
 constexpr int kNodes = 21;
 constexpr double kLength = 0.06;  // m
 
@@ -65,13 +65,13 @@ void write_run(const fs::path& dir) {
     for (int i = 0; i < kNodes; ++i) {
       const ArcPose p = arc_point(t, kLength * i / (kNodes - 1));
       const Eigen::Quaterniond q = heading_quaternion(p.angle);
-      shapes << k << ',' << t << ',' << i << ',' << p.position.x() << ',' << p.position.y() << ",0," << q.x()
-             << ',' << q.y() << ',' << q.z() << ',' << q.w() << '\n';
+      shapes << k << ',' << t << ',' << i << ',' << p.position.x() << ',' << p.position.y() << ",0," << q.x() << ','
+             << q.y() << ',' << q.z() << ',' << q.w() << '\n';
     }
     const ArcPose end = arc_point(t, kLength);
     const Eigen::Quaterniond q = heading_quaternion(end.angle);
-    tip << t << ',' << end.position.x() << ',' << end.position.y() << ",0," << q.x() << ',' << q.y() << ','
-        << q.z() << ',' << q.w() << '\n';
+    tip << t << ',' << end.position.x() << ',' << end.position.y() << ",0," << q.x() << ',' << q.y() << ',' << q.z()
+        << ',' << q.w() << '\n';
   }
 }
 
@@ -117,8 +117,8 @@ TrackErrors render_and_track(const fs::path& run_dir, const RenderOptions& rende
     EXPECT_NEAR(tip.time, k / kFps, 1e-12);
     const ArcPose truth = arc_point(k / kFps, kLength);
     const double error_px = (Eigen::Vector2d(tip.x, tip.y) - truth.position).norm() * render.mapping.scale;
-    const double error_deg = std::abs(std::remainder(tip.angle - truth.angle, 2 * std::numbers::pi)) * 180.0 /
-                             std::numbers::pi;
+    const double error_deg =
+        std::abs(std::remainder(tip.angle - truth.angle, 2 * std::numbers::pi)) * 180.0 / std::numbers::pi;
     EXPECT_LT(error_px, 1.0) << "frame " << k;
     EXPECT_LT(error_deg, 2.0) << "frame " << k;
     errors.worst_px = std::max(errors.worst_px, error_px);
@@ -199,7 +199,8 @@ TEST(PhantomLayer, FreeformPostsAndPlateRimAreDrawnWhereTheMeshIs) {
   EXPECT_LT(worst_edge_px, 1.0);
   std::cout << "post edges within " << worst_edge_px << " px of the radius\n";
   // Free: the entry, the goal and the passage between; wall: the plate's rim outside +-100 mm.
-  for (const auto& [x, y] : {std::pair{-90.0, 0.0}, std::pair{85.0, -25.0}, std::pair{-5.0, -22.0}, std::pair{0.0, 95.0}}) {
+  for (const auto& [x, y] :
+       {std::pair{-90.0, 0.0}, std::pair{85.0, -25.0}, std::pair{-5.0, -22.0}, std::pair{0.0, 95.0}}) {
     EXPECT_TRUE(has_colour(frame, pixel_of(render.mapping, x, y), free)) << x << "," << y;
   }
   for (const cv::Point corner : {cv::Point(2, 2), cv::Point(997, 500), cv::Point(500, 997)}) {
@@ -220,7 +221,8 @@ TEST(PhantomLayer, AClosedObstacleWithOutwardNormalsIsSolidInFreeSpace) {
   // A 20 mm cube centred on (10, -5, 0) mm, normals out of it (into the free space around it).
   TriangleMesh cube;
   for (int i = 0; i < 8; ++i) {
-    cube.vertices.emplace_back(0.010 + ((i & 1) ? 0.01 : -0.01), -0.005 + ((i & 2) ? 0.01 : -0.01), (i & 4) ? 0.01 : -0.01);
+    cube.vertices.emplace_back(0.010 + ((i & 1) ? 0.01 : -0.01), -0.005 + ((i & 2) ? 0.01 : -0.01),
+                               (i & 4) ? 0.01 : -0.01);
   }
   const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& f : faces) {

@@ -128,25 +128,28 @@ TEST(RenderTrackCli, SceneEnvironmentIsDrawnAndTheTipStillTracked) {
     EXPECT_LT(std::abs(row(3) - p.angle) * 180.0 / std::numbers::pi, 2.0) << "frame " << k;
   }
   // A cut above the plate meets no wall; a cut height needs a scene.
-  EXPECT_EQ(run("render '" + dir.string() + "' --scene '" + (dir / "scene.yaml").string() + "' --slice-height 0.01 --out '" +
-                    (dir / "f2").string() + "'",
+  EXPECT_EQ(run("render '" + dir.string() + "' --scene '" + (dir / "scene.yaml").string() +
+                    "' --slice-height 0.01 --out '" + (dir / "f2").string() + "'",
                 dir / "high.log"),
             2);
   EXPECT_THAT(slurp(dir / "high.log"), HasSubstr("--slice-height"));
-  EXPECT_EQ(run("render '" + dir.string() + "' --slice-height 0 --out '" + (dir / "f3").string() + "'", dir / "alone.log"), 2);
+  EXPECT_EQ(
+      run("render '" + dir.string() + "' --slice-height 0 --out '" + (dir / "f3").string() + "'", dir / "alone.log"),
+      2);
   EXPECT_THAT(slurp(dir / "alone.log"), HasSubstr("expected --scene too"));
 }
 
 TEST(RenderTrackCli, BadOptionsAreExitStatusTwo) {
   const fs::path dir = scratch("bad");
   write_run(dir);
-  EXPECT_EQ(run("render '" + dir.string() + "' --out '" + (dir / "f").string() + "' --size 640by480", dir / "a.log"), 2);
+  EXPECT_EQ(run("render '" + dir.string() + "' --out '" + (dir / "f").string() + "' --size 640by480", dir / "a.log"),
+            2);
   EXPECT_THAT(slurp(dir / "a.log"), HasSubstr("--size: expected WxH"));
   EXPECT_EQ(run("render '" + (dir / "none").string() + "' --out '" + (dir / "f").string() + "'", dir / "b.log"), 2);
   EXPECT_THAT(slurp(dir / "b.log"), HasSubstr("shapes.csv"));
   EXPECT_EQ(run("track '" + (dir / "none").string() + "' --out '" + (dir / "t.csv").string() + "'", dir / "c.log"), 2);
-  EXPECT_EQ(run("track '" + dir.string() + "' --out '" + (dir / "t.csv").string() + "' --green-hsv 1,2,3", dir / "d.log"),
-            2);
+  EXPECT_EQ(
+      run("track '" + dir.string() + "' --out '" + (dir / "t.csv").string() + "' --green-hsv 1,2,3", dir / "d.log"), 2);
 }
 
 }  // namespace

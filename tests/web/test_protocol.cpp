@@ -35,7 +35,8 @@ TEST(Protocol, CommandKeysMayBeLeftOut) {
 
 TEST(Protocol, NegativeZeroBecomesPositiveZero) {
   // An inputs file written from the command and read back must give the same bits.
-  const auto& c = as<CommandMessage>(parse_client_message(R"({"type":"command","field":[-0.0,0.01,-0.0],"insertion_speed":-0.0})"));
+  const auto& c =
+      as<CommandMessage>(parse_client_message(R"({"type":"command","field":[-0.0,0.01,-0.0],"insertion_speed":-0.0})"));
   EXPECT_FALSE(std::signbit(c.field->x()));
   EXPECT_FALSE(std::signbit(c.field->z()));
   EXPECT_FALSE(std::signbit(*c.insertion_speed));
@@ -45,7 +46,8 @@ TEST(Protocol, OtherTypes) {
   EXPECT_TRUE(std::holds_alternative<ResetMessage>(*parse_client_message(R"({"type":"reset"})").message));
   EXPECT_TRUE(std::holds_alternative<PauseMessage>(*parse_client_message(R"({"type":"pause"})").message));
   EXPECT_TRUE(std::holds_alternative<ResumeMessage>(*parse_client_message(R"({"type":"resume"})").message));
-  EXPECT_EQ(as<ScenarioMessage>(parse_client_message(R"({"type":"scenario","name":"aortic_arch_medium"})")).name, "aortic_arch_medium");
+  EXPECT_EQ(as<ScenarioMessage>(parse_client_message(R"({"type":"scenario","name":"aortic_arch_medium"})")).name,
+            "aortic_arch_medium");
   EXPECT_EQ(as<SpeedMessage>(parse_client_message(R"({"type":"speed","factor":0})")).factor, 0.0);
   EXPECT_EQ(as<SpeedMessage>(parse_client_message(R"({"type":"speed","factor":2.5})")).factor, 2.5);
   EXPECT_FALSE(as<RecordMessage>(parse_client_message(R"({"type":"record","on":false})")).on);

@@ -184,7 +184,8 @@ TEST(Server, HttpServesThePageFolderOnly) {
   std::string body;
   EXPECT_EQ(http_get(server.port(), "/", &body), 200);
   EXPECT_NE(body.find("<title>mcrsim</title>"), std::string::npos);
-  for (const char* target : {"/../secret.txt", "/%2e%2e/secret.txt", "/..%2fsecret.txt", "/page/../../secret.txt", "/nothing.js"}) {
+  for (const char* target :
+       {"/../secret.txt", "/%2e%2e/secret.txt", "/..%2fsecret.txt", "/page/../../secret.txt", "/nothing.js"}) {
     EXPECT_EQ(http_get(server.port(), target, &body), 404) << target;
     EXPECT_EQ(body.find("secret"), std::string::npos) << target;
   }

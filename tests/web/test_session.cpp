@@ -36,7 +36,9 @@ std::string read_file(const fs::path& p) {
   return s.str();
 }
 
-bool same_bits(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0; }
+bool same_bits(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0;
+}
 bool same_bits(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return std::memcmp(a.coeffs().data(), b.coeffs().data(), sizeof(double) * 4) == 0;
 }
@@ -135,7 +137,9 @@ TEST(TrainingSession, StateAndSceneMessagesCarryTheContract) {
     EXPECT_EQ(state["tip"]["position"][static_cast<std::size_t>(i)].get<double>(), tip[i]);
     EXPECT_NEAR(state["nodes"][15][static_cast<std::size_t>(i)].get<double>(), tip[i], 0.5e-7);  // drawn: 0.1 um
   }
-  EXPECT_NEAR(Eigen::Vector3d(state["tip"]["direction"][0], state["tip"]["direction"][1], state["tip"]["direction"][2]).norm(), 1.0, 1e-12);
+  EXPECT_NEAR(
+      Eigen::Vector3d(state["tip"]["direction"][0], state["tip"]["direction"][1], state["tip"]["direction"][2]).norm(),
+      1.0, 1e-12);
   EXPECT_EQ(state["field"], json::array({0.003, 0.004, 0.0}));
   // A uniform field is the command everywhere.
   for (const json& b : state["field_grid"]) EXPECT_EQ(b, json::array({0.003, 0.004, 0.0}));
@@ -240,8 +244,8 @@ TEST(TrainingSession, RecordedSessionReplaysWithTheCli) {
   const json summary = json::parse(read_file(*o.record_dir / "session.json"));
   const std::string command = std::string(MCRSIM_CLI) + " run " + o.scene_file.string() + " --inputs " +
                               (*o.record_dir / "inputs_applied.csv").string() + " --duration " +
-                              nlohmann::json(static_cast<double>(summary["steps"].get<long>()) * 0.02).dump() + " --out " + (out / "replay").string() +
-                              " --quiet";
+                              nlohmann::json(static_cast<double>(summary["steps"].get<long>()) * 0.02).dump() +
+                              " --out " + (out / "replay").string() + " --quiet";
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
   const std::string recorded = read_file(*o.record_dir / "tip.csv");
   const std::string replayed = read_file(out / "replay" / "tip.csv");

@@ -37,9 +37,10 @@ TEST(StaticFiles, ServesTheFolder) {
 
 TEST(StaticFiles, NoPathTraversal) {
   const Page page;
-  for (const char* target : {"/../secret.txt", "/js/../../secret.txt", "/%2e%2e/secret.txt", "/%2E%2E%2Fsecret.txt",
-                             "/js/..%2f..%2fsecret.txt", "/..\\secret.txt", "/js/./main.js", "/link.txt",
-                             "/up/secret.txt", "/index.html%00.js", "/%zz", "/%2", "secret.txt", "", "/missing.js", "/js"}) {
+  for (const char* target :
+       {"/../secret.txt", "/js/../../secret.txt", "/%2e%2e/secret.txt", "/%2E%2E%2Fsecret.txt",
+        "/js/..%2f..%2fsecret.txt", "/..\\secret.txt", "/js/./main.js", "/link.txt", "/up/secret.txt",
+        "/index.html%00.js", "/%zz", "/%2", "secret.txt", "", "/missing.js", "/js"}) {
     EXPECT_FALSE(resolve_static_file(page.root, target).has_value()) << target;
   }
   EXPECT_FALSE(resolve_static_file(page.root / "absent", "/").has_value());

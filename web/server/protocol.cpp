@@ -46,7 +46,8 @@ CommandMessage parse_command(const json& j) {
   CommandMessage c;
   if (j.contains("field")) {
     const json& f = j["field"];
-    if (!f.is_array() || f.size() != 3) throw Refused{"command.field: expected an array of 3 numbers [bx, by, bz] in tesla"};
+    if (!f.is_array() || f.size() != 3)
+      throw Refused{"command.field: expected an array of 3 numbers [bx, by, bz] in tesla"};
     Eigen::Vector3d b;
     for (int i = 0; i < 3; ++i) {
       b[i] = positive_zero(finite_number(f[static_cast<std::size_t>(i)], "command.field[" + std::to_string(i) + "]",
@@ -65,7 +66,8 @@ CommandMessage parse_command(const json& j) {
 
 ClientMessage parse_object(const json& j) {
   if (!j.is_object()) throw Refused{"expected a JSON object with a \"type\""};
-  if (!j.contains("type") || !j["type"].is_string()) throw Refused{"expected a string \"type\" (command, reset, pause, resume, scenario, speed, record)"};
+  if (!j.contains("type") || !j["type"].is_string())
+    throw Refused{"expected a string \"type\" (command, reset, pause, resume, scenario, speed, record)"};
   const std::string type = j["type"].get<std::string>();
   if (type == "command") return parse_command(j);
   if (type == "reset" || type == "pause" || type == "resume") {
@@ -84,8 +86,10 @@ ClientMessage parse_object(const json& j) {
   if (type == "speed") {
     only_keys(j, type, {"factor"});
     if (!j.contains("factor")) throw Refused{"speed.factor: expected a number (1: real time, 0: as fast as possible)"};
-    const double f = finite_number(j["factor"], "speed.factor", "simulated seconds per wall second (1: real time, 0: as fast as possible)");
-    if (f < 0.0 || f > kMaxSpeedFactor) throw Refused{"speed.factor: expected 0 (as fast as possible) or a factor in (0, 100]"};
+    const double f = finite_number(j["factor"], "speed.factor",
+                                   "simulated seconds per wall second (1: real time, 0: as fast as possible)");
+    if (f < 0.0 || f > kMaxSpeedFactor)
+      throw Refused{"speed.factor: expected 0 (as fast as possible) or a factor in (0, 100]"};
     return SpeedMessage{f};
   }
   if (type == "record") {
@@ -93,7 +97,8 @@ ClientMessage parse_object(const json& j) {
     if (!j.contains("on") || !j["on"].is_boolean()) throw Refused{"record.on: expected true or false"};
     return RecordMessage{j["on"].get<bool>()};
   }
-  throw Refused{"unknown message type \"" + type + "\" (expected command, reset, pause, resume, scenario, speed or record)"};
+  throw Refused{"unknown message type \"" + type +
+                "\" (expected command, reset, pause, resume, scenario, speed or record)"};
 }
 
 }  // namespace

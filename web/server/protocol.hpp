@@ -37,8 +37,8 @@ struct RecordMessage {
   bool on = true;
 };
 
-using ClientMessage =
-    std::variant<CommandMessage, ResetMessage, PauseMessage, ResumeMessage, ScenarioMessage, SpeedMessage, RecordMessage>;
+using ClientMessage = std::variant<CommandMessage, ResetMessage, PauseMessage, ResumeMessage, ScenarioMessage,
+                                   SpeedMessage, RecordMessage>;
 
 // A parsed message, or the reason it was refused.
 struct Parsed {

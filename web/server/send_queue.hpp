@@ -14,7 +14,8 @@ using SharedText = std::shared_ptr<const std::string>;
 
 class SendQueue {
  public:
-  explicit SendQueue(std::size_t max_states = 2, std::size_t max_others = 64) : max_states_(max_states), max_others_(max_others) {}
+  explicit SendQueue(std::size_t max_states = 2, std::size_t max_others = 64)
+      : max_states_(max_states), max_others_(max_others) {}
 
   // Queues a message; false when a non-droppable message does not fit (the client should be dropped).
   bool push(SharedText message, bool droppable) {

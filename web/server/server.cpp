@@ -30,7 +30,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr std::size_t kInboxLimit = 256;   // client messages waiting for the next step boundary
+constexpr std::size_t kInboxLimit = 256;  // client messages waiting for the next step boundary
 constexpr std::size_t kReadChunk = 16 * 1024;
 
 SharedText share(std::string s) { return std::make_shared<const std::string>(std::move(s)); }
@@ -183,7 +183,8 @@ class WsClient : public std::enable_shared_from_this<WsClient> {
 
  private:
   void read() {
-    ws_.async_read_some(buffer_, kReadChunk, [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
+    ws_.async_read_some(buffer_, kReadChunk,
+                        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
   }
 
   void on_read(beast::error_code ec) {
@@ -217,7 +218,9 @@ class WsClient : public std::enable_shared_from_this<WsClient> {
     if (!parsed.message) {
       send(share(error_message(parsed.error)), false);
     } else if (!hub_.controls(id_)) {
-      send(share(error_message("this client is watching: another client has control (it passes on when that one leaves)")), false);
+      send(share(error_message(
+               "this client is watching: another client has control (it passes on when that one leaves)")),
+           false);
     } else if (!hub_.forward(id_, std::move(*parsed.message))) {
       send(share(error_message("too many messages at once: message dropped")), false);
     }
@@ -252,7 +255,10 @@ class WsClient : public std::enable_shared_from_this<WsClient> {
 void Hub::join(const std::shared_ptr<WsClient>& client) {
   clients_[client->id()] = client;
   if (controller_ == 0) controller_ = client->id();
-  client->send(share(dump({{"type", "hello"}, {"client", client->id()}, {"role", controls(client->id()) ? "control" : "watch"}})), false);
+  client->send(
+      share(
+          dump({{"type", "hello"}, {"client", client->id()}, {"role", controls(client->id()) ? "control" : "watch"}})),
+      false);
   if (scene_) client->send(scene_, false);
 }
 
@@ -296,7 +302,8 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     parser_->header_limit(16 * 1024);
     parser_->body_limit(16 * 1024);
     stream_.expires_after(std::chrono::seconds(30));
-    http::async_read(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
+    http::async_read(stream_, buffer_, *parser_,
+                     [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
   }
 
  private:
@@ -378,8 +385,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
 };
 
 struct Server::Impl {
-  explicit Impl(ServerOptions o)
-      : options(std::move(o)), session(options.session), hub(io), acceptor(io), signals(io) {
+  explicit Impl(ServerOptions o) : options(std::move(o)), session(options.session), hub(io), acceptor(io), signals(io) {
     try {
       const tcp::endpoint endpoint(asio::ip::make_address(options.host), options.port);
       acceptor.open(endpoint.protocol());
@@ -452,7 +458,8 @@ struct Server::Impl {
       if (session.running()) {
         const double budget_end = now + period;
         const double dt = session.simulation().time_step();
-        for (double w = now; w < budget_end && session.running() && pacer.due(w, session.simulation().time(), dt); w = wall_seconds()) {
+        for (double w = now; w < budget_end && session.running() && pacer.due(w, session.simulation().time(), dt);
+             w = wall_seconds()) {
           session.step();
           ++steps;
         }
@@ -473,7 +480,8 @@ struct Server::Impl {
         t.speed = speed;
         t.real_time_factor = pacer.achieved();
         const double span = step_samples.back().first - step_samples.front().first;
-        t.steps_per_second = span > 0 ? static_cast<double>(step_samples.back().second - step_samples.front().second) / span : 0.0;
+        t.steps_per_second =
+            span > 0 ? static_cast<double>(step_samples.back().second - step_samples.front().second) / span : 0.0;
         t.state_rate = static_cast<double>(state_times.size());
         hub.publish_state(share(dump(session.state_message(t))));
       }
@@ -483,7 +491,8 @@ struct Server::Impl {
       }
       // 4. Until the next step or state falls due, or a message arrives.
       double until = next_state;
-      if (session.running()) until = std::min(until, pacer.due_at(session.simulation().time(), session.simulation().time_step()));
+      if (session.running())
+        until = std::min(until, pacer.due_at(session.simulation().time(), session.simulation().time_step()));
       inbox = hub.wait(until, stop);
     }
     session.flush_record();

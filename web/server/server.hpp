@@ -14,11 +14,11 @@ namespace mcrsim::web {
 
 struct ServerOptions {
   std::string host = "127.0.0.1";
-  unsigned short port = 8080;       // 0: any free port (see Server::port())
-  std::filesystem::path page_dir;   // the bundled page; files are served from this folder only
+  unsigned short port = 8080;      // 0: any free port (see Server::port())
+  std::filesystem::path page_dir;  // the bundled page; files are served from this folder only
   SessionOptions session;
-  double state_rate = 60.0;         // state messages per wall second (at least 30 by contract)
-  bool handle_signals = true;       // SIGINT and SIGTERM stop run()
+  double state_rate = 60.0;    // state messages per wall second (at least 30 by contract)
+  bool handle_signals = true;  // SIGINT and SIGTERM stop run()
 };
 
 class Server {

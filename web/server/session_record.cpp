@@ -8,7 +8,8 @@
 
 namespace mcrsim::web {
 
-void SessionRecord::add(double t, const InputSample& command, const Eigen::Vector3d& tip, const Eigen::Quaterniond& orientation) {
+void SessionRecord::add(double t, const InputSample& command, const Eigen::Vector3d& tip,
+                        const Eigen::Quaterniond& orientation) {
   const Row row{t, command.field, command.insertion_speed, tip, orientation};
   ++rows_;
   last_t_ = t;
@@ -24,15 +25,17 @@ void SessionRecord::write(const Row& r) {
   // Shortest round-trip decimal: reading it back gives the same double.
   file_inputs_ << fmt::format("{},{},{},{},{}\n", r.t, r.field.x(), r.field.y(), r.field.z(), r.speed);
   // The format of RunRecorder::record (mcrsim run's tip.csv).
-  file_tip_ << fmt::format("{:.6f},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}\n", r.t, r.tip.x(), r.tip.y(),
-                           r.tip.z(), r.orientation.x(), r.orientation.y(), r.orientation.z(), r.orientation.w());
+  file_tip_ << fmt::format("{:.6f},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}\n", r.t, r.tip.x(),
+                           r.tip.y(), r.tip.z(), r.orientation.x(), r.orientation.y(), r.orientation.z(),
+                           r.orientation.w());
 }
 
 void SessionRecord::start(const std::filesystem::path& directory) {
   if (recording()) return;
   if (truncated_) {
-    throw InputError(directory.string(), "record",
-                     "a run of at most " + std::to_string(kMaxRows - 1) + " steps to record from its start (reset, then record)");
+    throw InputError(
+        directory.string(), "record",
+        "a run of at most " + std::to_string(kMaxRows - 1) + " steps to record from its start (reset, then record)");
   }
   std::error_code ec;
   std::filesystem::create_directories(directory, ec);
@@ -67,8 +70,8 @@ void SessionRecord::write_summary() {
   j["steps"] = steps;
   j["time_step"] = time_step_;
   j["simulated_time"] = last_t_;
-  j["replay"] = "mcrsim run " + j["scene"].get<std::string>() + " --inputs " + std::filesystem::absolute(inputs).string() +
-                " --duration " + duration;
+  j["replay"] = "mcrsim run " + j["scene"].get<std::string>() + " --inputs " +
+                std::filesystem::absolute(inputs).string() + " --duration " + duration;
   std::ofstream out(directory_ / "session.json");
   out << j.dump(2) << "\n";
 }

@@ -23,7 +23,8 @@ class SessionRecord {
   // Rows kept in memory (about 100 bytes each): 87 minutes at 20 ms steps.
   static constexpr std::size_t kMaxRows = std::size_t{1} << 18;
 
-  SessionRecord(std::filesystem::path scene_file, double time_step) : scene_file_(std::move(scene_file)), time_step_(time_step) {}
+  SessionRecord(std::filesystem::path scene_file, double time_step)
+      : scene_file_(std::move(scene_file)), time_step_(time_step) {}
   ~SessionRecord() { stop(); }
   SessionRecord(const SessionRecord&) = delete;
   SessionRecord& operator=(const SessionRecord&) = delete;

@@ -43,7 +43,8 @@ SharedText pack_mesh(const TriangleMesh& mesh) {
     out += 12;
   }
   for (const Eigen::Vector3i& t : mesh.triangles) {
-    const std::uint32_t i[3] = {static_cast<std::uint32_t>(t.x()), static_cast<std::uint32_t>(t.y()), static_cast<std::uint32_t>(t.z())};
+    const std::uint32_t i[3] = {static_cast<std::uint32_t>(t.x()), static_cast<std::uint32_t>(t.y()),
+                                static_cast<std::uint32_t>(t.z())};
     std::memcpy(out, i, 12);
     out += 12;
   }
@@ -59,7 +60,8 @@ std::vector<Eigen::Vector3d> field_grid(const Eigen::AlignedBox3d& box) {
   std::array<int, 3> count{};
   for (int a = 0; a < 3; ++a) {
     const bool flat = size[a] < 0.2 * size.maxCoeff() && size[a] < 0.01;
-    count[static_cast<std::size_t>(a)] = flat ? 1 : std::clamp(static_cast<int>(std::lround(size[a] / spacing)) + 1, 3, 7);
+    count[static_cast<std::size_t>(a)] =
+        flat ? 1 : std::clamp(static_cast<int>(std::lround(size[a] / spacing)) + 1, 3, 7);
   }
   std::vector<Eigen::Vector3d> points;
   const auto coordinate = [&](int axis, int i) {
@@ -98,8 +100,10 @@ void TrainingSession::start(const std::filesystem::path& scene_file) {
   Scene scene = load_session_scene(scene_file);
   // The anatomy of the scene being left is reused when the new scene has the same one (generation takes a while).
   std::optional<anatomy::Anatomy> generated;
-  if (!scene.anatomy.empty()) generated = anatomy_ && anatomy_->name == scene.anatomy ? *anatomy_ : anatomy::generate(scene.anatomy);
-  auto sim = std::make_unique<Simulation>(scene, InputSchedule::constant(scene.initial_field), generated ? &*generated : nullptr);
+  if (!scene.anatomy.empty())
+    generated = anatomy_ && anatomy_->name == scene.anatomy ? *anatomy_ : anatomy::generate(scene.anatomy);
+  auto sim = std::make_unique<Simulation>(scene, InputSchedule::constant(scene.initial_field),
+                                          generated ? &*generated : nullptr);
   const bool recording = options_.record_dir.has_value() || (record_ && record_->recording());
   const std::filesystem::path dir = options_.record_dir.value_or(options_.button_record_dir);
   if (record_ && record_->recording()) {
@@ -144,53 +148,52 @@ void TrainingSession::start(const std::filesystem::path& scene_file) {
 }
 
 std::string TrainingSession::apply(const ClientMessage& message) {
-  return std::visit(
-      Overloaded{
-          [&](const CommandMessage& c) -> std::string {
-            if (c.field) command_.field = *c.field;
-            if (c.insertion_speed) command_.insertion_speed = *c.insertion_speed;
-            return {};
-          },
-          [&](const ResetMessage&) -> std::string {
-            start(scene_file_);
-            return {};
-          },
-          [&](const PauseMessage&) -> std::string {
-            paused_ = true;
-            return {};
-          },
-          [&](const ResumeMessage&) -> std::string {
-            paused_ = false;
-            return {};
-          },
-          [&](const ScenarioMessage& s) -> std::string {
-            if (std::find(scenarios_.begin(), scenarios_.end(), s.name) == scenarios_.end()) {
-              std::string names;
-              for (const std::string& n : scenarios_) names += (names.empty() ? "" : ", ") + n;
-              return "scenario.name: unknown scene \"" + s.name + "\" (expected one of " + names + ")";
-            }
-            try {
-              start(options_.scenes_dir / (s.name + ".yaml"));
-            } catch (const std::exception& e) {
-              return std::string("scenario ") + s.name + ": " + e.what();
-            }
-            return {};
-          },
-          [&](const SpeedMessage&) -> std::string { return {}; },
-          [&](const RecordMessage& r) -> std::string {
-            try {
-              if (r.on) {
-                record_->start(options_.record_dir.value_or(options_.button_record_dir));
-              } else {
-                record_->stop();
-              }
-            } catch (const InputError& e) {
-              return e.what();
-            }
-            return {};
-          },
-      },
-      message);
+  return std::visit(Overloaded{
+                        [&](const CommandMessage& c) -> std::string {
+                          if (c.field) command_.field = *c.field;
+                          if (c.insertion_speed) command_.insertion_speed = *c.insertion_speed;
+                          return {};
+                        },
+                        [&](const ResetMessage&) -> std::string {
+                          start(scene_file_);
+                          return {};
+                        },
+                        [&](const PauseMessage&) -> std::string {
+                          paused_ = true;
+                          return {};
+                        },
+                        [&](const ResumeMessage&) -> std::string {
+                          paused_ = false;
+                          return {};
+                        },
+                        [&](const ScenarioMessage& s) -> std::string {
+                          if (std::find(scenarios_.begin(), scenarios_.end(), s.name) == scenarios_.end()) {
+                            std::string names;
+                            for (const std::string& n : scenarios_) names += (names.empty() ? "" : ", ") + n;
+                            return "scenario.name: unknown scene \"" + s.name + "\" (expected one of " + names + ")";
+                          }
+                          try {
+                            start(options_.scenes_dir / (s.name + ".yaml"));
+                          } catch (const std::exception& e) {
+                            return std::string("scenario ") + s.name + ": " + e.what();
+                          }
+                          return {};
+                        },
+                        [&](const SpeedMessage&) -> std::string { return {}; },
+                        [&](const RecordMessage& r) -> std::string {
+                          try {
+                            if (r.on) {
+                              record_->start(options_.record_dir.value_or(options_.button_record_dir));
+                            } else {
+                              record_->stop();
+                            }
+                          } catch (const InputError& e) {
+                            return e.what();
+                          }
+                          return {};
+                        },
+                    },
+                    message);
 }
 
 void TrainingSession::step() {
@@ -220,7 +223,8 @@ json TrainingSession::scene_message() const {
   j["scenarios"] = scenarios_;
   j["generation"] = generation_;
   j["time_step"] = scene.time_step;
-  j["mesh"] = mesh_ ? json{{"url", "/mesh.bin?generation=" + std::to_string(generation_)}, {"bytes", mesh_->size()}} : json(nullptr);
+  j["mesh"] = mesh_ ? json{{"url", "/mesh.bin?generation=" + std::to_string(generation_)}, {"bytes", mesh_->size()}}
+                    : json(nullptr);
   j["bounds"] = {{"min", vec(bounds_.min())}, {"max", vec(bounds_.max())}};
   j["p0"] = vec(Eigen::Vector3d::Zero());
   j["entry"] = {{"position", vec(scene.instrument.base.position)},
@@ -248,8 +252,11 @@ json TrainingSession::scene_message() const {
   for (const MagnetSpec& m : scene.instrument.magnets) {
     magnets.push_back({{"at", m.at}, {"length", m.length}, {"outer_diameter", m.outer_diameter}});
   }
-  j["instrument"] = {{"length", rod.total_length()}, {"nodes", rod.nodes()}, {"outer_radius", radius},
-                     {"magnets", magnets}, {"advancer", sim_->has_advancer()}};
+  j["instrument"] = {{"length", rod.total_length()},
+                     {"nodes", rod.nodes()},
+                     {"outer_radius", radius},
+                     {"magnets", magnets},
+                     {"advancer", sim_->has_advancer()}};
   json grid = json::array();
   for (const Eigen::Vector3d& p : grid_) grid.push_back(vec(p));
   j["field_grid"] = grid;
@@ -267,7 +274,8 @@ json TrainingSession::state_message(const Telemetry& telemetry) const {
   j["t"] = sim.time();
   j["step"] = sim.totals().steps;
   j["generation"] = generation_;
-  j["tip"] = {{"position", vec(s.position.back())}, {"direction", vec(s.orientation.back() * Eigen::Vector3d::UnitX())}};
+  j["tip"] = {{"position", vec(s.position.back())},
+              {"direction", vec(s.orientation.back() * Eigen::Vector3d::UnitX())}};
   json nodes = json::array();
   for (const Eigen::Vector3d& p : s.position) nodes.push_back(rounded(p, 1e7));  // 0.1 um
   j["nodes"] = nodes;

@@ -25,10 +25,10 @@ Scene load_session_scene(const std::filesystem::path& file);
 
 struct SessionOptions {
   std::filesystem::path scene_file;
-  std::filesystem::path scenes_dir;              // the `scenario` message picks a scene of this folder by stem
+  std::filesystem::path scenes_dir;                 // the `scenario` message picks a scene of this folder by stem
   std::optional<std::filesystem::path> record_dir;  // --record: every run is recorded from its start
   std::filesystem::path button_record_dir = "mcrsim-record";  // where the page's record button writes otherwise
-  double contact_warning = 0.3;                  // N: total contact force above which the page warns
+  double contact_warning = 0.3;                               // N: total contact force above which the page warns
 };
 
 // What the server measures and the state reports.

@@ -38,8 +38,8 @@ BinnedSamples resample_mean(std::span<const std::int64_t> keys_ns, const Eigen::
   Eigen::MatrixXd compensation = Eigen::MatrixXd::Zero(bins, values.cols());
   out.sample_counts.assign(static_cast<std::size_t>(bin_count), 0);
   for (Eigen::Index i = 0; i < values.rows(); ++i) {
-    const auto bin = static_cast<Eigen::Index>(floor_div(keys_ns[static_cast<std::size_t>(i)], bin_width_ns) -
-                                               out.first_bin);
+    const auto bin =
+        static_cast<Eigen::Index>(floor_div(keys_ns[static_cast<std::size_t>(i)], bin_width_ns) - out.first_bin);
     ++out.sample_counts[static_cast<std::size_t>(bin)];
     for (Eigen::Index c = 0; c < values.cols(); ++c) {
       const double y = values(i, c) - compensation(bin, c);

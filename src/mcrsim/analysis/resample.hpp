@@ -19,9 +19,9 @@ std::int64_t given_time_to_ns(double seconds);
 
 struct BinnedSamples {
   std::int64_t bin_width_ns = 0;
-  std::int64_t first_bin = 0;             // bin index k of row 0 of `means`
-  Eigen::MatrixXd means;                  // one row per bin, one column per input column
-  std::vector<int> sample_counts;         // samples that fell in each bin; 0 = interpolated
+  std::int64_t first_bin = 0;      // bin index k of row 0 of `means`
+  Eigen::MatrixXd means;           // one row per bin, one column per input column
+  std::vector<int> sample_counts;  // samples that fell in each bin; 0 = interpolated
 
   Eigen::Index bins() const { return means.rows(); }
   // Start of a bin on the nanosecond clock.

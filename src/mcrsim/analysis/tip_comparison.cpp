@@ -32,9 +32,9 @@ CroppedSeries crop(const TipSeries& series, const Eigen::MatrixXd& samples, doub
     if (t >= start && t <= end) kept.push_back(r);
   }
   if (kept.size() < 2) {
-    throw InputError(series.source, "window",
-                     "expected at least two samples in " + window_text(start, end) + " (" +
-                         std::to_string(kept.size()) + " found)");
+    throw InputError(
+        series.source, "window",
+        "expected at least two samples in " + window_text(start, end) + " (" + std::to_string(kept.size()) + " found)");
   }
   CroppedSeries out;
   out.samples.resize(static_cast<Eigen::Index>(kept.size()), samples.cols());
@@ -66,9 +66,8 @@ ComparisonResult compare_tip_series(const TipSeries& experiment, const TipSeries
 
   ComparisonResult result;
   // 1. Time alignment.
-  const Eigen::Vector2d window =
-      options.window.value_or(Eigen::Vector2d(experiment.samples(0, tip_column::time),
-                                              experiment.samples(experiment.size() - 1, tip_column::time)));
+  const Eigen::Vector2d window = options.window.value_or(Eigen::Vector2d(
+      experiment.samples(0, tip_column::time), experiment.samples(experiment.size() - 1, tip_column::time)));
   if (!(window.x() < window.y())) {
     throw InputError("command line", "--window", "expected T0 < T1, got " + window_text(window.x(), window.y()));
   }
@@ -120,8 +119,7 @@ ComparisonResult compare_tip_series(const TipSeries& experiment, const TipSeries
         nearest = b;
       }
     }
-    result.waypoints.push_back(
-        {t, nearest, result.bins[nearest].position_error, result.bins[nearest].angle_error});
+    result.waypoints.push_back({t, nearest, result.bins[nearest].position_error, result.bins[nearest].angle_error});
   }
   return result;
 }
@@ -159,9 +157,9 @@ void write_comparison_csv(const ComparisonResult& result, const std::filesystem:
     for (const auto& b : result.bins) {
       out << b.experiment_time << ',' << b.simulation_time << ',' << b.experiment.position.x() << ','
           << b.experiment.position.y() << ',' << b.experiment.angle << ',' << b.simulation.position.x() << ','
-          << b.simulation.position.y() << ',' << b.simulation.angle << ','
-          << b.position_error * kMillimetresPerMetre << ',' << b.angle_error * kDegreesPerRadian << ','
-          << (b.experiment_interpolated ? 1 : 0) << ',' << (b.simulation_interpolated ? 1 : 0) << '\n';
+          << b.simulation.position.y() << ',' << b.simulation.angle << ',' << b.position_error * kMillimetresPerMetre
+          << ',' << b.angle_error * kDegreesPerRadian << ',' << (b.experiment_interpolated ? 1 : 0) << ','
+          << (b.simulation_interpolated ? 1 : 0) << '\n';
     }
   }
   {

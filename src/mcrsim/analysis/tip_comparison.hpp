@@ -32,10 +32,10 @@ namespace mcrsim::analysis {
 struct CompareOptions {
   // [t0, t1] on the experiment's clock, s; absent: the experiment's first and last sample times.
   std::optional<Eigen::Vector2d> window;
-  double sim_shift = 0.0;             // s by which the simulation lags the video
-  double resample_period = 0.3;       // s
+  double sim_shift = 0.0;                                       // s by which the simulation lags the video
+  double resample_period = 0.3;                                 // s
   Eigen::Vector2d experiment_offset = Eigen::Vector2d::Zero();  // m, added to the experiment's x, y
-  std::vector<double> waypoint_times;  // s, on the (shifted) simulation clock
+  std::vector<double> waypoint_times;                           // s, on the (shifted) simulation clock
 };
 
 struct PairedBin {
@@ -43,15 +43,15 @@ struct PairedBin {
   double simulation_time = 0.0;  // bin mean of the shifted simulation time, s
   PlanarTipPose experiment;      // offset applied
   PlanarTipPose simulation;
-  double position_error = 0.0;   // m
-  double angle_error = 0.0;      // rad
+  double position_error = 0.0;           // m
+  double angle_error = 0.0;              // rad
   bool experiment_interpolated = false;  // the bin held no sample and was interpolated
   bool simulation_interpolated = false;
 };
 
 struct WaypointError {
-  double time = 0.0;         // the requested way-point time, s
-  std::size_t bin = 0;       // index into ComparisonResult::bins
+  double time = 0.0;            // the requested way-point time, s
+  std::size_t bin = 0;          // index into ComparisonResult::bins
   double position_error = 0.0;  // m
   double angle_error = 0.0;     // rad
 };
@@ -62,7 +62,7 @@ struct ComparisonResult {
   double mean_angle_error = 0.0;     // rad
   std::vector<WaypointError> waypoints;
   Eigen::Vector2d window = Eigen::Vector2d::Zero();  // the window used, s
-  std::size_t experiment_samples = 0;  // samples inside the window
+  std::size_t experiment_samples = 0;                // samples inside the window
   std::size_t simulation_samples = 0;
 };
 

@@ -55,9 +55,12 @@ Eigen::MatrixXd gather(const NumericCsv& csv, const std::array<ColumnSpec, N>& c
 
 std::string_view format_name(TipSeriesFormat format) {
   switch (format) {
-    case TipSeriesFormat::tracked: return "tracked (t,x,y,ang)";
-    case TipSeriesFormat::topic_dump: return "topic dump (%time,field.position.*,field.orientation.*)";
-    case TipSeriesFormat::mcrsim_tip: return "mcrsim tip.csv (t,x,y,z,qx,qy,qz,qw)";
+    case TipSeriesFormat::tracked:
+      return "tracked (t,x,y,ang)";
+    case TipSeriesFormat::topic_dump:
+      return "topic dump (%time,field.position.*,field.orientation.*)";
+    case TipSeriesFormat::mcrsim_tip:
+      return "mcrsim tip.csv (t,x,y,z,qx,qy,qz,qw)";
   }
   return "unknown";
 }

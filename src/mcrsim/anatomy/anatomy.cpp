@@ -167,19 +167,20 @@ Anatomy planar_vasculature(const GeneratorOptions& options) {
   a.name = "planar_vasculature";
   // A trunk that bifurcates twice, channel widths 12, 10 and 8 mm: a vessel tree drawn in the plate.
   const Centerline trunk("trunk", {cp(-90, 0, 0, 6), cp(-60, 0, 0, 6), cp(-30, 3, 0, 6), cp(-10, 0, 0, 6)}, kSpacing);
-  const Centerline upper("upper", {cp(-10, 0, 0, 5), cp(15, 20, 0, 5), cp(45, 35, 0, 5), cp(70, 50, 0, 5), cp(90, 55, 0, 5)},
-                         kSpacing);
+  const Centerline upper(
+      "upper", {cp(-10, 0, 0, 5), cp(15, 20, 0, 5), cp(45, 35, 0, 5), cp(70, 50, 0, 5), cp(90, 55, 0, 5)}, kSpacing);
   const Centerline lower("lower", {cp(-10, 0, 0, 5), cp(15, -20, 0, 5), cp(40, -35, 0, 5)}, kSpacing);
   const Centerline lower_a("lower_a", {cp(40, -35, 0, 4), cp(65, -30, 0, 4), cp(90, -22, 0, 4)}, kSpacing);
   const Centerline lower_b("lower_b", {cp(40, -35, 0, 4), cp(60, -55, 0, 4), cp(78, -80, 0, 4)}, kSpacing);
   const ImplicitPtr trunk_shape = planar_tube(trunk, TubeEnd::flat, TubeEnd::round);
   const ImplicitPtr lower_shape = planar_tube(lower, TubeEnd::round, TubeEnd::round);
-  const ImplicitPtr plane = smooth_union({trunk_shape, planar_tube(upper, TubeEnd::round, TubeEnd::flat), lower_shape,
-                                          planar_tube(lower_a, TubeEnd::round, TubeEnd::flat),
-                                          planar_tube(lower_b, TubeEnd::round, TubeEnd::flat)},
-                                         3 * mm);
+  const ImplicitPtr plane = smooth_union(
+      {trunk_shape, planar_tube(upper, TubeEnd::round, TubeEnd::flat), lower_shape,
+       planar_tube(lower_a, TubeEnd::round, TubeEnd::flat), planar_tube(lower_b, TubeEnd::round, TubeEnd::flat)},
+      3 * mm);
   const double spacing = voxel(options, a.name);
-  const Eigen::AlignedBox2d square(Eigen::Vector2d::Constant(-kPlanarSide / 2), Eigen::Vector2d::Constant(kPlanarSide / 2));
+  const Eigen::AlignedBox2d square(Eigen::Vector2d::Constant(-kPlanarSide / 2),
+                                   Eigen::Vector2d::Constant(kPlanarSide / 2));
   a.mesh = plate(contour_loops(*intersection({planar_square(), plane}), square, spacing, planar_tolerance(spacing)));
   a.centerlines = {trunk, upper, lower, lower_a, lower_b};
   // The entry sits 10 mm into the trunk from its closed end.
@@ -204,7 +205,8 @@ Anatomy planar_freeform(const GeneratorOptions& options) {
   std::vector<Loop2d> loops{square_loop(kPlanarSide, kFloorSpacing)};
   for (const auto& post : posts) {
     plane = difference(plane, z_cylinder(post.x * mm, post.y * mm, post.r * mm));
-    loops.push_back(circle_loop(Eigen::Vector2d(post.x, post.y) * mm, post.r * mm, planar_tolerance(voxel(options, a.name))));
+    loops.push_back(
+        circle_loop(Eigen::Vector2d(post.x, post.y) * mm, post.r * mm, planar_tolerance(voxel(options, a.name))));
   }
   a.mesh = plate(loops);
   const Centerline path("path",
@@ -227,11 +229,12 @@ Anatomy aortic_arch(const GeneratorOptions& options) {
   a.name = "aortic_arch";
   // Diameters: ascending 28 mm, arch 26 mm, descending 24 mm tapering to 20 mm (typical adult values,
   // docs/anatomy.md).
-  const Centerline aorta("aorta",
-                         {cp(42, -30, -260, 10), cp(42, -32, -200, 10), cp(43, -33, -130, 10.5), cp(44, -33, -60, 11),
-                          cp(45, -32, 0, 11.5), cp(45, -30, 40, 12), cp(42, -28, 60, 12), cp(32, -22, 74, 12.5),
-                          cp(15, -12, 78, 13), cp(0, -3, 68, 13.5), cp(-4, 0, 50, 14), cp(-3, 2, 25, 14), cp(0, 0, 0, 14)},
-                         kSpacing);
+  const Centerline aorta(
+      "aorta",
+      {cp(42, -30, -260, 10), cp(42, -32, -200, 10), cp(43, -33, -130, 10.5), cp(44, -33, -60, 11),
+       cp(45, -32, 0, 11.5), cp(45, -30, 40, 12), cp(42, -28, 60, 12), cp(32, -22, 74, 12.5), cp(15, -12, 78, 13),
+       cp(0, -3, 68, 13.5), cp(-4, 0, 50, 14), cp(-3, 2, 25, 14), cp(0, 0, 0, 14)},
+      kSpacing);
   // The great vessels leave the top of the arch (type I: their origins at the level of the outer
   // curvature), BCA most proximal (towards the root), then LCC, then LSA.
   std::size_t top = 0;
@@ -254,9 +257,8 @@ Anatomy aortic_arch(const GeneratorOptions& options) {
   const Centerline lcc = branch("LCC", s_top, {{0, 1, 22}, {2, 2, 50}, {3, 2, 75}}, 3.75, 3.75);
   const Centerline lsa = branch("LSA", s_top - 11 * mm, {{3, -1, 18}, {10, -2, 38}, {22, -3, 50}}, 4.75, 4.75);
   const ImplicitPtr aorta_shape = tube(aorta);
-  const ImplicitPtr lumen = smooth_union({aorta_shape, tube(bca, TubeEnd::round), tube(lcc, TubeEnd::round),
-                                          tube(lsa, TubeEnd::round)},
-                                         3 * mm);
+  const ImplicitPtr lumen = smooth_union(
+      {aorta_shape, tube(bca, TubeEnd::round), tube(lcc, TubeEnd::round), tube(lsa, TubeEnd::round)}, 3 * mm);
   a.mesh = polygonise(*lumen, {voxel(options, a.name)});
   a.centerlines = {aorta, bca, lcc, lsa};
   // 20 mm above the closed lower end, heading up the descending aorta.
@@ -274,12 +276,12 @@ Anatomy aortic_arch(const GeneratorOptions& options) {
 Anatomy ica_aneurysm(const GeneratorOptions& options) {
   Anatomy a;
   a.name = "ica_aneurysm";
-  const Centerline ica("ICA",
-                       {cp(0, 0, 0, 2.3), cp(0, 0, 20, 2.3), cp(0, 1, 32, 2.2), cp(1, 6, 40, 2.2), cp(3, 16, 43, 2.1),
-                        cp(6, 26, 44, 2.1), cp(8, 31, 49, 2.0), cp(9, 31, 57, 2.0), cp(10, 35, 62, 2.0),
-                        cp(10, 44, 63, 2.0), cp(10, 52, 64, 1.9), cp(10, 57, 68, 1.9), cp(10, 54, 75, 1.8),
-                        cp(10, 46, 79, 1.8), cp(10, 39, 82, 1.8)},
-                       kSpacing);
+  const Centerline ica(
+      "ICA",
+      {cp(0, 0, 0, 2.3), cp(0, 0, 20, 2.3), cp(0, 1, 32, 2.2), cp(1, 6, 40, 2.2), cp(3, 16, 43, 2.1),
+       cp(6, 26, 44, 2.1), cp(8, 31, 49, 2.0), cp(9, 31, 57, 2.0), cp(10, 35, 62, 2.0), cp(10, 44, 63, 2.0),
+       cp(10, 52, 64, 1.9), cp(10, 57, 68, 1.9), cp(10, 54, 75, 1.8), cp(10, 46, 79, 1.8), cp(10, 39, 82, 1.8)},
+      kSpacing);
   // Apex of the anterior genu: the most anterior centerline point; the sac bulges forward from it and
   // reaches to half a radius from the centerline, which opens a neck of about 10 mm.
   std::size_t apex = 0;
@@ -288,8 +290,7 @@ Anatomy ica_aneurysm(const GeneratorOptions& options) {
   }
   const double sac_radius = 12.5 * mm;
   const double vessel_radius = ica.radii()[apex];
-  const Eigen::Vector3d sac_centre =
-      ica.points()[apex] + Eigen::Vector3d::UnitY() * (sac_radius + 0.5 * vessel_radius);
+  const Eigen::Vector3d sac_centre = ica.points()[apex] + Eigen::Vector3d::UnitY() * (sac_radius + 0.5 * vessel_radius);
   const ImplicitPtr lumen = smooth_union({tube(ica), sphere(sac_centre, sac_radius)}, 1 * mm);
   a.mesh = polygonise(*lumen, {voxel(options, a.name)});
   a.centerlines = {ica};

@@ -45,9 +45,9 @@ class Target {
 
 struct Anatomy {
   std::string name;
-  TriangleMesh mesh;                     // lumen wall, m; closed, normals into the lumen
-  std::vector<Centerline> centerlines;   // first: the path from the entry; then the branches
-  Pose entry;                            // inside the lumen; local +x is the insertion direction
+  TriangleMesh mesh;                    // lumen wall, m; closed, normals into the lumen
+  std::vector<Centerline> centerlines;  // first: the path from the entry; then the branches
+  Pose entry;                           // inside the lumen; local +x is the insertion direction
   std::vector<Target> targets;
 
   const Centerline& centerline(const std::string& name) const;  // throws std::out_of_range

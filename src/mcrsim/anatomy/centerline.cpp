@@ -49,8 +49,9 @@ Centerline::Centerline(std::string name, const std::vector<ControlPoint>& contro
   const std::size_t n = control.size();
   const auto ctrl = [&](std::ptrdiff_t i) -> Eigen::Vector3d {
     const auto& c = control;
-    if (i < 0) return n > 2 ? Eigen::Vector3d(3.0 * c[0].position - 3.0 * c[1].position + c[2].position)
-                            : Eigen::Vector3d(2.0 * c[0].position - c[1].position);
+    if (i < 0)
+      return n > 2 ? Eigen::Vector3d(3.0 * c[0].position - 3.0 * c[1].position + c[2].position)
+                   : Eigen::Vector3d(2.0 * c[0].position - c[1].position);
     if (i >= static_cast<std::ptrdiff_t>(n))
       return n > 2 ? Eigen::Vector3d(3.0 * c[n - 1].position - 3.0 * c[n - 2].position + c[n - 3].position)
                    : Eigen::Vector3d(2.0 * c[n - 1].position - c[n - 2].position);

@@ -15,9 +15,9 @@ struct ControlPoint {
 
 // The closest point of a centerline to a query point.
 struct CenterlineProjection {
-  double s = 0.0;          // arc length of the closest point, m
-  double distance = 0.0;   // from the query point to the closest point, m
-  double radius = 0.0;     // lumen radius at the closest point, m
+  double s = 0.0;         // arc length of the closest point, m
+  double distance = 0.0;  // from the query point to the closest point, m
+  double radius = 0.0;    // lumen radius at the closest point, m
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
 };
 

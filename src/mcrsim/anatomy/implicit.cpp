@@ -12,9 +12,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Stands in for "unbounded" in boxes; far beyond any anatomy, small enough to stay finite in sums.
 constexpr double kFar = 1e3;
 
-Eigen::AlignedBox3d everywhere() {
-  return {Eigen::Vector3d::Constant(-kFar), Eigen::Vector3d::Constant(kFar)};
-}
+Eigen::AlignedBox3d everywhere() { return {Eigen::Vector3d::Constant(-kFar), Eigen::Vector3d::Constant(kFar)}; }
 
 // A swept sphere along a polyline. The distance is the minimum over segments of |p - q| - r(q), q the
 // closest point of the segment: exact for a constant radius, a close bound for radii that vary slowly.
@@ -109,8 +107,8 @@ class Tube final : public Implicit {
     return (p - (points_[i] + t * d)).norm() - ((1.0 - t) * radii_[i] + t * radii_[i + 1]);
   }
 
-  static double cut(double d, const Eigen::Vector3d& p, const Eigen::Vector3d& centre,
-                    const Eigen::Vector3d& outward, double radius) {
+  static double cut(double d, const Eigen::Vector3d& p, const Eigen::Vector3d& centre, const Eigen::Vector3d& outward,
+                    double radius) {
     if ((p - centre).norm() > 3.0 * radius) return d;
     return std::max(d, (p - centre).dot(outward));
   }
@@ -138,7 +136,8 @@ class Sphere final : public Implicit {
 
 class Box final : public Implicit {
  public:
-  Box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) : centre_((lo + hi) / 2), half_((hi - lo) / 2), lo_(lo), hi_(hi) {}
+  Box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi)
+      : centre_((lo + hi) / 2), half_((hi - lo) / 2), lo_(lo), hi_(hi) {}
   double value(const Eigen::Vector3d& p) const override {
     const Eigen::Vector3d q = (p - centre_).cwiseAbs() - half_;
     return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
@@ -233,6 +232,8 @@ ImplicitPtr smooth_union(std::vector<ImplicitPtr> parts, double blend_radius) {
   return std::make_shared<SmoothUnion>(std::move(parts), blend_radius);
 }
 ImplicitPtr intersection(std::vector<ImplicitPtr> parts) { return std::make_shared<Intersection>(std::move(parts)); }
-ImplicitPtr difference(ImplicitPtr a, ImplicitPtr b) { return std::make_shared<Difference>(std::move(a), std::move(b)); }
+ImplicitPtr difference(ImplicitPtr a, ImplicitPtr b) {
+  return std::make_shared<Difference>(std::move(a), std::move(b));
+}
 
 }  // namespace mcrsim::anatomy

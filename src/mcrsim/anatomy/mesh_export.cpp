@@ -19,9 +19,9 @@ std::unique_ptr<aiScene> make_scene(const TriangleMesh& mesh) {
   scene->mRootNode->mNumMeshes = 1;
   scene->mRootNode->mMeshes = new unsigned int[1]{0};
   scene->mNumMaterials = 1;
-  scene->mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene->mMaterials = new aiMaterial* [1] { new aiMaterial() };
   scene->mNumMeshes = 1;
-  scene->mMeshes = new aiMesh*[1]{new aiMesh()};
+  scene->mMeshes = new aiMesh* [1] { new aiMesh() };
   aiMesh* m = scene->mMeshes[0];
   m->mMaterialIndex = 0;
   m->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;

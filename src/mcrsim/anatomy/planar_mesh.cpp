@@ -23,7 +23,8 @@ struct FaceInfo {
   int nesting = -1;  // how many constraint loops separate the face from the unbounded face
 };
 using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<int, Kernel>;
-using FaceBase = CGAL::Constrained_triangulation_face_base_2<Kernel, CGAL::Triangulation_face_base_with_info_2<FaceInfo, Kernel>>;
+using FaceBase =
+    CGAL::Constrained_triangulation_face_base_2<Kernel, CGAL::Triangulation_face_base_with_info_2<FaceInfo, Kernel>>;
 using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
 using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::Exact_predicates_tag>;
 using Point = Cdt::Point;
@@ -207,7 +208,8 @@ TriangleMesh extrude_domain(const std::vector<Loop2d>& loops, double z_bottom, d
     if (loop.size() < 3) throw std::invalid_argument("extrude_domain: a loop needs three points");
     std::vector<Cdt::Vertex_handle> handles;
     for (const auto& p : loop) handles.push_back(cdt.insert(Point(p.x(), p.y())));
-    for (std::size_t i = 0; i < handles.size(); ++i) cdt.insert_constraint(handles[i], handles[(i + 1) % handles.size()]);
+    for (std::size_t i = 0; i < handles.size(); ++i)
+      cdt.insert_constraint(handles[i], handles[(i + 1) % handles.size()]);
   }
   const std::size_t boundary_vertices = cdt.number_of_vertices();
   std::size_t loop_points = 0;
@@ -249,8 +251,8 @@ TriangleMesh extrude_domain(const std::vector<Loop2d>& loops, double z_bottom, d
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
     if (f->info().nesting % 2 != 1) continue;
     const auto a = f->vertex(0), b = f->vertex(1), c = f->vertex(2);  // counter-clockwise from above
-    mesh.triangles.emplace_back(bottom(a), bottom(b), bottom(c));   // floor faces up
-    mesh.triangles.emplace_back(top(a), top(c), top(b));            // lid faces down
+    mesh.triangles.emplace_back(bottom(a), bottom(b), bottom(c));     // floor faces up
+    mesh.triangles.emplace_back(top(a), top(c), top(b));              // lid faces down
     // 4. A wall under each constrained edge of the domain; the domain lies left of a -> b.
     for (int i = 0; i < 3; ++i) {
       if (!cdt.is_constrained({f, i})) continue;

@@ -23,9 +23,7 @@ void initialise_openvdb() {
   std::call_once(once, [] { openvdb::initialize(); });
 }
 
-int floor_to_block(double index) {
-  return static_cast<int>(std::floor(index / kBlock)) * kBlock;
-}
+int floor_to_block(double index) { return static_cast<int>(std::floor(index / kBlock)) * kBlock; }
 
 }  // namespace
 
@@ -56,7 +54,8 @@ TriangleMesh polygonise(const Implicit& shape, const PolygoniseOptions& options)
   for (int bi = lo[0]; bi < hi[0]; bi += kBlock) {
     for (int bj = lo[1]; bj < hi[1]; bj += kBlock) {
       for (int bk = lo[2]; bk < hi[2]; bk += kBlock) {
-        const Eigen::Vector3d centre = (Eigen::Vector3d(bi, bj, bk) + Eigen::Vector3d::Constant(0.5 * (kBlock - 1))) * h;
+        const Eigen::Vector3d centre =
+            (Eigen::Vector3d(bi, bj, bk) + Eigen::Vector3d::Constant(0.5 * (kBlock - 1))) * h;
         if (std::abs(shape.value(centre)) > 1.5 * half_diagonal + band) continue;
         // The same test on the eight octants of the block skips most of the voxels the wall misses.
         for (int oct = 0; oct < 8; ++oct) {

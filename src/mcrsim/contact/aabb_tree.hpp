@@ -18,9 +18,7 @@ struct Aabb {
     lower = lower.cwiseMin(b.lower);
     upper = upper.cwiseMax(b.upper);
   }
-  Aabb inflated(double margin) const {
-    return Aabb{lower.array() - margin, upper.array() + margin};
-  }
+  Aabb inflated(double margin) const { return Aabb{lower.array() - margin, upper.array() + margin}; }
   bool overlaps(const Aabb& b) const {
     return (lower.array() <= b.upper.array()).all() && (b.lower.array() <= upper.array()).all();
   }

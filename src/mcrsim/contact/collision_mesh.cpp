@@ -99,7 +99,8 @@ CollisionMesh::CollisionMesh(TriangleMesh mesh) : mesh_(std::move(mesh)) {
       const double angle = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
       vertex_normals_[static_cast<std::size_t>(tri[k])] += angle * face_normals_[t];
       vertex_pairs.emplace_back(tri[k], static_cast<int>(t));
-      const auto [it, inserted] = edge_index.try_emplace(edge_key(tri[k], tri[(k + 1) % 3]), static_cast<int>(edge_index.size()));
+      const auto [it, inserted] =
+          edge_index.try_emplace(edge_key(tri[k], tri[(k + 1) % 3]), static_cast<int>(edge_index.size()));
       triangle_edges_[t][k] = it->second;
       edge_pairs.emplace_back(it->second, static_cast<int>(t));
     }
@@ -109,7 +110,8 @@ CollisionMesh::CollisionMesh(TriangleMesh mesh) : mesh_(std::move(mesh)) {
   build_csr(ne, edge_pairs, edge_triangle_offsets_, edge_triangles_);
   build_csr(static_cast<int>(nv), vertex_pairs, vertex_triangle_offsets_, vertex_triangles_);
   edge_normals_.assign(static_cast<std::size_t>(ne), Eigen::Vector3d::Zero());
-  for (const auto& [e, t] : edge_pairs) edge_normals_[static_cast<std::size_t>(e)] += face_normals_[static_cast<std::size_t>(t)];
+  for (const auto& [e, t] : edge_pairs)
+    edge_normals_[static_cast<std::size_t>(e)] += face_normals_[static_cast<std::size_t>(t)];
   for (auto& n : edge_normals_) n = normalized_or(n, Eigen::Vector3d::UnitZ());
   tree_ = AabbTree(boxes);
   triangle_boxes_ = std::move(boxes);
@@ -135,7 +137,8 @@ double CollisionMesh::squared_distance_to_triangle(const Eigen::Vector3d& p, int
 
 ClosestPoint CollisionMesh::closest_point(const Eigen::Vector3d& p, double max_distance) const {
   ClosestPoint result;
-  double best_squared = std::isfinite(max_distance) ? max_distance * max_distance : std::numeric_limits<double>::infinity();
+  double best_squared =
+      std::isfinite(max_distance) ? max_distance * max_distance : std::numeric_limits<double>::infinity();
   const int best = tree_.nearest(p, best_squared, [&](int t) { return squared_distance_to_triangle(p, t); });
   if (best < 0) return result;
   const TrianglePoint tp = closest_point_on_triangle(p, vertex(best, 0), vertex(best, 1), vertex(best, 2));
@@ -151,8 +154,8 @@ ClosestPoint CollisionMesh::closest_point(const Eigen::Vector3d& p, double max_d
 }
 
 MCRSIM_KERNEL void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, double parameter, double radius,
-                          const ProximityOptions& options, std::span<const int> nearby, std::vector<Reached>& reached,
-                          std::vector<ContactCandidate>& out) const {
+                                        const ProximityOptions& options, std::span<const int> nearby,
+                                        std::vector<Reached>& reached, std::vector<ContactCandidate>& out) const {
   const double front = radius + options.alarm_distance;
   const double behind = options.max_penetration < 0.0 ? radius : options.max_penetration;
   const double reach = std::max(front, behind);
@@ -219,8 +222,8 @@ MCRSIM_KERNEL void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, d
 MCRSIM_KERNEL void CollisionMesh::proximity(std::span<const RodSegment> segments, const ProximityOptions& options,
                                             std::vector<ContactCandidate>& out) const {
   out.clear();
-  const double spacing = options.max_sample_spacing > 0.0 ? options.max_sample_spacing
-                                                          : std::numeric_limits<double>::infinity();
+  const double spacing =
+      options.max_sample_spacing > 0.0 ? options.max_sample_spacing : std::numeric_limits<double>::infinity();
   // One tree query per run of a few probes gathers the triangles they can reach: a query per segment would,
   // for a long element lying across a vessel, gather a box of wall far larger than the probes' reach.
   constexpr int kProbesPerQuery = 4;
@@ -228,8 +231,8 @@ MCRSIM_KERNEL void CollisionMesh::proximity(std::span<const RodSegment> segments
   std::vector<Reached> reached;
   for (std::size_t i = 0; i < segments.size(); ++i) {
     const RodSegment& s = segments[i];
-    const double reach = std::max(s.radius + options.alarm_distance,
-                                  options.max_penetration < 0.0 ? s.radius : options.max_penetration);
+    const double reach =
+        std::max(s.radius + options.alarm_distance, options.max_penetration < 0.0 ? s.radius : options.max_penetration);
     const double length = (s.end - s.start).norm();
     // The slack keeps a length that is a whole number of spacings from gaining a piece to rounding.
     const int pieces = std::max(1, static_cast<int>(std::ceil(length / spacing * (1.0 - 1e-12))));

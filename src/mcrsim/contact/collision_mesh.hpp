@@ -18,11 +18,11 @@ enum class MeshFeature { face, edge, vertex };
 
 struct ClosestPoint {
   bool found = false;
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();   // on the mesh, m
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // on the mesh, m
   // Angle-weighted pseudo-normal of the feature (Baerentzen & Aanaes 2005): its sign against
   // (query - point) tells the side correctly also at edges and vertices. Unit length.
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-  double distance = std::numeric_limits<double>::infinity();  // unsigned, m
+  double distance = std::numeric_limits<double>::infinity();         // unsigned, m
   double signed_distance = std::numeric_limits<double>::infinity();  // > 0 in free space, m
   int triangle = -1;
   MeshFeature feature = MeshFeature::face;
@@ -116,9 +116,9 @@ class CollisionMesh {
   std::vector<Aabb> triangle_boxes_;
   std::vector<std::array<Eigen::Vector3d, 3>> corners_;  // each triangle's corners, together (the probes read them)
   std::vector<Eigen::Vector3d> face_normals_;
-  std::vector<Eigen::Vector3d> vertex_normals_;  // angle-weighted
-  std::vector<Eigen::Vector3d> edge_normals_;    // sum of the adjacent face normals, normalised
-  std::vector<Eigen::Vector3i> triangle_edges_;  // global edge index of each triangle's local edge k
+  std::vector<Eigen::Vector3d> vertex_normals_;                  // angle-weighted
+  std::vector<Eigen::Vector3d> edge_normals_;                    // sum of the adjacent face normals, normalised
+  std::vector<Eigen::Vector3i> triangle_edges_;                  // global edge index of each triangle's local edge k
   std::vector<int> edge_triangle_offsets_, edge_triangles_;      // CSR: triangles on each edge
   std::vector<int> vertex_triangle_offsets_, vertex_triangles_;  // CSR: triangles on each vertex
 };

@@ -18,7 +18,7 @@ struct SlipState {
   double lambda_n = 0.0;
   Eigen::Vector2d v_t = Eigen::Vector2d::Zero();
   double f = 0.0;
-  double df = 0.0;  // d f / d theta
+  double df = 0.0;     // d f / d theta
   bool valid = false;  // lambda_n > 0 and v_t along +direction (or zero)
 };
 

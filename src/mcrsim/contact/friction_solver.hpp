@@ -21,7 +21,7 @@ struct FrictionSolverOptions {
 };
 
 struct FrictionSolution {
-  Eigen::VectorXd impulse;  // 3k, per contact [lambda_n, lambda_t1, lambda_t2]
+  Eigen::VectorXd impulse;   // 3k, per contact [lambda_n, lambda_t1, lambda_t2]
   Eigen::VectorXd velocity;  // 3k, v = W lambda + b
   int iterations = 0;        // Gauss-Seidel sweeps
   bool refined = false;      // ended by the active-set refinement

@@ -53,7 +53,8 @@ MergeCounts merge_duplicate_vertices(TriangleMesh& mesh, double merge_distance) 
   std::unordered_map<CellKey, std::vector<int>, CellHash> grid;
   grid.reserve(n);
   auto key_of = [&](const Eigen::Vector3d& p) {
-    return CellKey{static_cast<std::int64_t>(std::floor(p.x() / cell)), static_cast<std::int64_t>(std::floor(p.y() / cell)),
+    return CellKey{static_cast<std::int64_t>(std::floor(p.x() / cell)),
+                   static_cast<std::int64_t>(std::floor(p.y() / cell)),
                    static_cast<std::int64_t>(std::floor(p.z() / cell))};
   };
   // Only referenced vertices survive, in order of first reference, so output is deterministic.

@@ -8,18 +8,18 @@
 namespace mcrsim {
 
 struct MeshReport {
-  std::size_t vertices = 0;               // after merging
-  std::size_t triangles = 0;              // as read
-  std::size_t vertex_records = 0;         // corners as read (STL repeats every shared corner)
-  std::size_t duplicate_vertices = 0;     // records merged into an earlier vertex at the same position
+  std::size_t vertices = 0;                 // after merging
+  std::size_t triangles = 0;                // as read
+  std::size_t vertex_records = 0;           // corners as read (STL repeats every shared corner)
+  std::size_t duplicate_vertices = 0;       // records merged into an earlier vertex at the same position
   std::size_t near_duplicate_vertices = 0;  // of those, merged although not bit-identical (closed cracks)
-  std::size_t degenerate_triangles = 0;   // repeated corner or (near) zero area; dropped from contact
-  std::size_t boundary_edges = 0;         // edges with one triangle: open ends (vessel inlets and outlets)
-  std::size_t boundary_loops = 0;         // closed chains of boundary edges (one per open vessel end)
-  std::size_t non_manifold_edges = 0;     // edges shared by three or more triangles
-  std::size_t inconsistent_edges = 0;     // edges whose two triangles disagree on orientation
+  std::size_t degenerate_triangles = 0;     // repeated corner or (near) zero area; dropped from contact
+  std::size_t boundary_edges = 0;           // edges with one triangle: open ends (vessel inlets and outlets)
+  std::size_t boundary_loops = 0;           // closed chains of boundary edges (one per open vessel end)
+  std::size_t non_manifold_edges = 0;       // edges shared by three or more triangles
+  std::size_t inconsistent_edges = 0;       // edges whose two triangles disagree on orientation
   bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0; }
-  std::string summary() const;            // one line for logs
+  std::string summary() const;  // one line for logs
 };
 
 struct MergeCounts {

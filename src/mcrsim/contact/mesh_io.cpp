@@ -16,7 +16,8 @@ namespace {
 
 std::string lower_extension(const std::filesystem::path& file) {
   std::string ext = file.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
 }
 
@@ -33,7 +34,8 @@ void check_placement(const MeshPlacement& placement, const std::string& source) 
 
 }  // namespace
 
-MeshPlacement make_placement(double scale, const Eigen::Vector3d& position, const Eigen::Vector4d& q, bool flip_normals) {
+MeshPlacement make_placement(double scale, const Eigen::Vector3d& position, const Eigen::Vector4d& q,
+                             bool flip_normals) {
   MeshPlacement p;
   p.scale = scale;
   p.position = position;

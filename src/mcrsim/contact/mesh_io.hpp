@@ -13,8 +13,8 @@ namespace mcrsim {
 // How a mesh file is put into the scene: p_scene = R(orientation) * (scale * p_file) + position.
 // Scale comes first so that `position` is in metres whatever unit the file uses.
 struct MeshPlacement {
-  double scale = 1.0;                                          // file unit -> m (0.001 for mm)
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();          // m
+  double scale = 1.0;                                               // file unit -> m (0.001 for mm)
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();               // m
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // normalised on use
   bool flip_normals = false;  // reverse the winding so normals point into the free space
   // Vertices closer than this (in metres, after scaling) are one vertex. STL stores each
@@ -27,8 +27,8 @@ MeshPlacement make_placement(double scale, const Eigen::Vector3d& position, cons
                              bool flip_normals);
 
 struct LoadedMesh {
-  TriangleMesh mesh;    // placed, merged, degenerate triangles removed
-  MeshReport report;    // what was found in the file (before degenerate triangles were dropped)
+  TriangleMesh mesh;  // placed, merged, degenerate triangles removed
+  MeshReport report;  // what was found in the file (before degenerate triangles were dropped)
 };
 
 // Reads an STL or OBJ file. Throws InputError naming the file when it cannot be read, is empty,

@@ -167,7 +167,8 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     const auto a = static_cast<std::size_t>(cand->segment);
     Constraint c;
     c.frame = contact_frame(cand->normal, state.position[a + 1] - state.position[a]);
-    c.jacobian = contact_jacobian(*cand, c.frame, rod.elements[a].outer_radius, state.orientation[a], state.orientation[a + 1]);
+    c.jacobian =
+        contact_jacobian(*cand, c.frame, rod.elements[a].outer_radius, state.orientation[a], state.orientation[a + 1]);
     const Vector3d slide = c.jacobian.block_a * moved[a] + c.jacobian.block_b * moved[a + 1];
     const Vector3d back = c.jacobian.block_a * correction_[a] + c.jacobian.block_b * correction_[a + 1];
     c.free_motion = Vector3d(cand->gap - settings_.distance, slide[1], slide[2]) - back;
@@ -190,7 +191,8 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     if (!prescribed[b]) rhs[b] += j.block_b.transpose() * lambda;
   };
   Eigen::VectorXd free_motion(static_cast<Eigen::Index>(3 * k));
-  for (std::size_t c = 0; c < k; ++c) free_motion.segment<3>(static_cast<Eigen::Index>(3 * c)) = constraints[c].free_motion;
+  for (std::size_t c = 0; c < k; ++c)
+    free_motion.segment<3>(static_cast<Eigen::Index>(3 * c)) = constraints[c].free_motion;
   Eigen::MatrixXd delassus(static_cast<Eigen::Index>(3 * k), static_cast<Eigen::Index>(3 * k));
   // The responses are read at the contacts' nodes only, from the first contact's element on: each solve sweeps
   // from its own contact forward and back to there.

@@ -34,8 +34,8 @@ struct RodContactSettings {
 };
 
 struct RodContact {
-  int segment = 0;       // element (nodes segment, segment + 1)
-  double parameter = 0;  // along the element
+  int segment = 0;                                   // element (nodes segment, segment + 1)
+  double parameter = 0;                              // along the element
   Eigen::Vector3d point = Eigen::Vector3d::Zero();   // wall point, m
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // into free space
   Eigen::Vector3d force = Eigen::Vector3d::Zero();   // on the rod, world, N
@@ -97,7 +97,7 @@ class RodContactSolver {
   RodContactSettings settings_;
   std::vector<RodSegment> segments_;
   std::vector<ContactCandidate> candidates_;
-  std::vector<int> probed_;                      // segment of each entry of segments_
+  std::vector<int> probed_;                       // segment of each entry of segments_
   std::vector<Eigen::Vector3d> first_positions_;  // node positions at the step's first pass
   std::vector<char> near_wall_;                   // per segment: candidates in the step's first pass
   // One contact of the step's problem: how it sees the rod, and its gap and slide at the free motion.

@@ -103,7 +103,7 @@ double segment_triangle_intersection(const Eigen::Vector3d& p, const Eigen::Vect
 }
 
 MCRSIM_KERNEL WallCrossing first_wall_crossing(const CollisionMesh& mesh, std::span<const Eigen::Vector3d> old_nodes,
-                                 std::span<const Eigen::Vector3d> new_nodes) {
+                                               std::span<const Eigen::Vector3d> new_nodes) {
   if (old_nodes.size() != new_nodes.size())
     throw std::invalid_argument("first_wall_crossing: old and new node chains differ in length");
   WallCrossing best;

@@ -12,8 +12,8 @@ struct WallCrossing {
   // Earliest fraction of the step in [0, 1] at which the centre line touches a triangle, with the
   // nodes moving on straight lines from their old to their new positions. 0: already through.
   double fraction = 1.0;
-  int segment = -1;        // node chain segment i (nodes i, i+1) that touches the wall
-  double parameter = 0.0;  // along that segment, 0 at node i
+  int segment = -1;                                 // node chain segment i (nodes i, i+1) that touches the wall
+  double parameter = 0.0;                           // along that segment, 0 at node i
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // where, at that fraction, m
   int triangle = -1;
   Eigen::Vector3d wall_normal = Eigen::Vector3d::Zero();  // face normal of the triangle (into free space)

@@ -96,8 +96,12 @@ MCRSIM_ALWAYS_INLINE M3 hat(const Lanes4& v) {
 // a b^T
 MCRSIM_ALWAYS_INLINE M3 outer(const Lanes4& a, const Lanes4& b) { return {{a * b[0], a * b[1], a * b[2]}}; }
 
-MCRSIM_ALWAYS_INLINE M3 operator+(const M3& a, const M3& b) { return {{a.col[0] + b.col[0], a.col[1] + b.col[1], a.col[2] + b.col[2]}}; }
-MCRSIM_ALWAYS_INLINE M3 operator-(const M3& a, const M3& b) { return {{a.col[0] - b.col[0], a.col[1] - b.col[1], a.col[2] - b.col[2]}}; }
+MCRSIM_ALWAYS_INLINE M3 operator+(const M3& a, const M3& b) {
+  return {{a.col[0] + b.col[0], a.col[1] + b.col[1], a.col[2] + b.col[2]}};
+}
+MCRSIM_ALWAYS_INLINE M3 operator-(const M3& a, const M3& b) {
+  return {{a.col[0] - b.col[0], a.col[1] - b.col[1], a.col[2] - b.col[2]}};
+}
 MCRSIM_ALWAYS_INLINE M3 operator-(const M3& a) { return {{-a.col[0], -a.col[1], -a.col[2]}}; }
 MCRSIM_ALWAYS_INLINE M3 operator*(double s, const M3& a) { return {{s * a.col[0], s * a.col[1], s * a.col[2]}}; }
 MCRSIM_ALWAYS_INLINE M3 operator*(const M3& a, const M3& b) {
@@ -114,9 +118,13 @@ MCRSIM_ALWAYS_INLINE double largest_entry(const M3& a) {
   return std::max(std::max(m[0], m[1]), m[2]);
 }
 // diag(d) a: the rows scaled
-MCRSIM_ALWAYS_INLINE M3 scale_rows(const Lanes4& d, const M3& a) { return {{d * a.col[0], d * a.col[1], d * a.col[2]}}; }
+MCRSIM_ALWAYS_INLINE M3 scale_rows(const Lanes4& d, const M3& a) {
+  return {{d * a.col[0], d * a.col[1], d * a.col[2]}};
+}
 // a diag(d): the columns scaled
-MCRSIM_ALWAYS_INLINE M3 scale_columns(const M3& a, const Lanes4& d) { return {{a.col[0] * d[0], a.col[1] * d[1], a.col[2] * d[2]}}; }
+MCRSIM_ALWAYS_INLINE M3 scale_columns(const M3& a, const Lanes4& d) {
+  return {{a.col[0] * d[0], a.col[1] * d[1], a.col[2] * d[2]}};
+}
 
 MCRSIM_ALWAYS_INLINE M3 transpose(const M3& a) {
   const Lanes4 zero{0.0, 0.0, 0.0, 0.0};
@@ -147,16 +155,17 @@ MCRSIM_ALWAYS_INLINE void set_columns(Eigen::Matrix<double, 6, 6>& m, int first,
 }
 
 // A 6x6 matrix from its four 3x3 blocks.
-MCRSIM_ALWAYS_INLINE void set_blocks(Eigen::Matrix<double, 6, 6>& m, const M3& b00, const M3& b03, const M3& b30, const M3& b33) {
+MCRSIM_ALWAYS_INLINE void set_blocks(Eigen::Matrix<double, 6, 6>& m, const M3& b00, const M3& b03, const M3& b30,
+                                     const M3& b33) {
   set_columns(m, 0, b00, b30);
   set_columns(m, 3, b03, b33);
 }
 
 // The four 3x3 blocks of a 6x6 matrix, added to it.
-MCRSIM_ALWAYS_INLINE void add_blocks(Eigen::Matrix<double, 6, 6>& m, const M3& b00, const M3& b03, const M3& b30, const M3& b33) {
+MCRSIM_ALWAYS_INLINE void add_blocks(Eigen::Matrix<double, 6, 6>& m, const M3& b00, const M3& b03, const M3& b30,
+                                     const M3& b33) {
   add_columns(m, 0, b00, b30);
   add_columns(m, 3, b03, b33);
 }
 
 }  // namespace mcrsim::lanes
-

@@ -86,7 +86,8 @@ void YamlReader::fail_missing(std::string_view key, const std::string& expected)
   for (const auto& entry : node_) present.push_back(entry.first.as<std::string>());
   std::string hint;
   const std::string near = closest_match(key, present);
-  if (!near.empty() && near != key) hint = "; found the unknown key '" + near + "' (did you mean '" + std::string(key) + "'?)";
+  if (!near.empty() && near != key)
+    hint = "; found the unknown key '" + near + "' (did you mean '" + std::string(key) + "'?)";
   fail(key, "missing required key (expected " + expected + ")" + hint);
 }
 
@@ -153,8 +154,8 @@ int YamlReader::integer(std::string_view key, int fallback, int min, int max) co
   if (!n.IsDefined() || n.IsNull()) return fallback;
   const double v = to_number(n, key);
   if (v != std::floor(v) || v < min || v > max) {
-    fail(key, "expected a whole number in " + std::to_string(min) + " .. " + std::to_string(max) + ", got " +
-                  describe(n));
+    fail(key,
+         "expected a whole number in " + std::to_string(min) + " .. " + std::to_string(max) + ", got " + describe(n));
   }
   return static_cast<int>(v);
 }

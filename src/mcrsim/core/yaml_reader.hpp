@@ -47,8 +47,7 @@ class YamlReader {
   std::string string(std::string_view key) const;
   std::string string(std::string_view key, const std::string& fallback) const;
   // One of `choices`; anything else is an error listing them.
-  std::string choice(std::string_view key, const std::vector<std::string>& choices,
-                     const std::string& fallback) const;
+  std::string choice(std::string_view key, const std::vector<std::string>& choices, const std::string& fallback) const;
   Eigen::Vector3d vector3(std::string_view key) const;
   Eigen::Vector3d vector3(std::string_view key, const Eigen::Vector3d& fallback) const;
   std::vector<double> numbers(std::string_view key) const;

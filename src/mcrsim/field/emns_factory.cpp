@@ -41,7 +41,8 @@ EmnsSettings read_settings(const YamlReader& emns, const ActuationModel& model, 
   settings.center = emns.vector3("center", default_center);
   settings.max_current = read_current_limits(emns, model.coil_count(), default_limits);
   // +inf marks a coil without a limit; no limit on any coil means no limits at all.
-  if (settings.max_current.size() > 0 && (settings.max_current.array() == std::numeric_limits<double>::infinity()).all()) {
+  if (settings.max_current.size() > 0 &&
+      (settings.max_current.array() == std::numeric_limits<double>::infinity()).all()) {
     settings.max_current.resize(0);
   }
   settings.saturation = emns.choice("saturation", {"scale", "clip"}, "scale") == "clip" ? SaturationPolicy::clip

@@ -28,7 +28,8 @@ std::vector<Eigen::Vector3d> read_points_csv(const std::string& path) {
                      cz = table.require("z", "point z, m");
   std::vector<Eigen::Vector3d> points;
   points.reserve(static_cast<std::size_t>(table.rows()));
-  for (Eigen::Index r = 0; r < table.rows(); ++r) points.emplace_back(table.at(r, cx), table.at(r, cy), table.at(r, cz));
+  for (Eigen::Index r = 0; r < table.rows(); ++r)
+    points.emplace_back(table.at(r, cx), table.at(r, cy), table.at(r, cz));
   return points;
 }
 

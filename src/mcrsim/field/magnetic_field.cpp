@@ -3,7 +3,7 @@
 namespace mcrsim {
 
 std::array<Eigen::Matrix3d, 3> MagneticField::gradient_derivative_by_differences(const Eigen::Vector3d& p,
-                                                                                double step) const {
+                                                                                 double step) const {
   std::array<Eigen::Matrix3d, 3> d;
   for (int k = 0; k < 3; ++k) {
     Eigen::Vector3d e = Eigen::Vector3d::Zero();

@@ -12,9 +12,7 @@ class UniformField final : public Emns {
     s.b = b_;
     return s;
   }
-  void command(const Eigen::Vector3d& b_desired, const Eigen::Vector3d& /*distal_magnet*/) override {
-    b_ = b_desired;
-  }
+  void command(const Eigen::Vector3d& b_desired, const Eigen::Vector3d& /*distal_magnet*/) override { b_ = b_desired; }
   std::string describe() const override { return "uniform"; }
 
  private:

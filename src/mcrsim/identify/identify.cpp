@@ -38,10 +38,14 @@ const char* const kParameterNames =
 // Scale of a parameter optimised as it is, for its finite-difference step when its value is near zero.
 double typical_scale(ParameterKind kind) {
   switch (kind) {
-    case ParameterKind::friction: return 0.01;
-    case ParameterKind::rayleigh_stiffness: return 0.01;
-    case ParameterKind::rayleigh_mass: return 1.0;
-    default: return 1.0;
+    case ParameterKind::friction:
+      return 0.01;
+    case ParameterKind::rayleigh_stiffness:
+      return 0.01;
+    case ParameterKind::rayleigh_mass:
+      return 1.0;
+    default:
+      return 1.0;
   }
 }
 
@@ -82,7 +86,9 @@ Scene SceneSource::make() const { return prototype_; }
 
 FitParameter parse_fit_parameter(std::string_view name, const Scene& scene, const std::string& source) {
   const std::string text(name);
-  const auto unknown = [&] { return InputError(source, text, std::string("a parameter name: one of ") + kParameterNames); };
+  const auto unknown = [&] {
+    return InputError(source, text, std::string("a parameter name: one of ") + kParameterNames);
+  };
   FitParameter p;
   p.name = text;
   // A scene key path (scene_overrides.hpp), "instrument." optional in front; [*] stands for every magnet.
@@ -129,7 +135,8 @@ FitParameter parse_fit_parameter(std::string_view name, const Scene& scene, cons
     p.path = "contact.friction";
     return p;
   }
-  if (!all && steps.size() == 2 && key(0) == "damping" && (key(1) == "rayleigh_stiffness" || key(1) == "rayleigh_mass")) {
+  if (!all && steps.size() == 2 && key(0) == "damping" &&
+      (key(1) == "rayleigh_stiffness" || key(1) == "rayleigh_mass")) {
     p.kind = key(1) == "rayleigh_stiffness" ? ParameterKind::rayleigh_stiffness : ParameterKind::rayleigh_mass;
     p.path = "instrument.damping." + key(1);
     return p;
@@ -146,7 +153,8 @@ std::vector<FitParameter> parse_fit_parameters(std::string_view comma_separated,
     std::string_view item = comma_separated.substr(begin, end - begin);
     while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
     while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
-    if (item.empty()) throw InputError(source, std::string(comma_separated), "a comma-separated list of parameter names");
+    if (item.empty())
+      throw InputError(source, std::string(comma_separated), "a comma-separated list of parameter names");
     FitParameter p = parse_fit_parameter(item, scene, source);
     for (const FitParameter& q : out) {
       if (q.kind == p.kind && (q.index == p.index || q.index == -1 || p.index == -1)) {
@@ -162,11 +170,16 @@ std::vector<FitParameter> parse_fit_parameters(std::string_view comma_separated,
 double parameter_value(const Scene& scene, const FitParameter& p) {
   const auto i = static_cast<std::size_t>(std::max(p.index, 0));
   switch (p.kind) {
-    case ParameterKind::young_modulus: return scene.instrument.segments.at(i).young_modulus;
-    case ParameterKind::remanence: return scene.instrument.magnets.at(i).remanence;
-    case ParameterKind::friction: return scene.contact.friction;
-    case ParameterKind::rayleigh_stiffness: return scene.solver.rayleigh_stiffness;
-    case ParameterKind::rayleigh_mass: return scene.solver.rayleigh_mass;
+    case ParameterKind::young_modulus:
+      return scene.instrument.segments.at(i).young_modulus;
+    case ParameterKind::remanence:
+      return scene.instrument.magnets.at(i).remanence;
+    case ParameterKind::friction:
+      return scene.contact.friction;
+    case ParameterKind::rayleigh_stiffness:
+      return scene.solver.rayleigh_stiffness;
+    case ParameterKind::rayleigh_mass:
+      return scene.solver.rayleigh_mass;
   }
   return 0.0;
 }
@@ -183,20 +196,31 @@ void set_parameter_value(Scene& scene, const FitParameter& p, double value) {
         scene.instrument.magnets.at(static_cast<std::size_t>(p.index)).remanence = value;
       }
       return;
-    case ParameterKind::friction: scene.contact.friction = value; return;
-    case ParameterKind::rayleigh_stiffness: scene.solver.rayleigh_stiffness = value; return;
-    case ParameterKind::rayleigh_mass: scene.solver.rayleigh_mass = value; return;
+    case ParameterKind::friction:
+      scene.contact.friction = value;
+      return;
+    case ParameterKind::rayleigh_stiffness:
+      scene.solver.rayleigh_stiffness = value;
+      return;
+    case ParameterKind::rayleigh_mass:
+      scene.solver.rayleigh_mass = value;
+      return;
   }
 }
 
 Eigen::Vector2d default_bounds(const FitParameter& p) {
   // The scene reader's admissible ranges.
   switch (p.kind) {
-    case ParameterKind::young_modulus: return {1e3, 1e12};
-    case ParameterKind::remanence: return {1e-3, 2.5};
-    case ParameterKind::friction: return {0.0, 2.0};
-    case ParameterKind::rayleigh_stiffness: return {0.0, 100.0};
-    case ParameterKind::rayleigh_mass: return {0.0, 1e4};
+    case ParameterKind::young_modulus:
+      return {1e3, 1e12};
+    case ParameterKind::remanence:
+      return {1e-3, 2.5};
+    case ParameterKind::friction:
+      return {0.0, 2.0};
+    case ParameterKind::rayleigh_stiffness:
+      return {0.0, 100.0};
+    case ParameterKind::rayleigh_mass:
+      return {0.0, 1e4};
   }
   return {0.0, 0.0};
 }
@@ -232,9 +256,8 @@ double comparison_duration(const TipSeries& experiment, const CompareOptions& co
   if (experiment.size() < 2) {
     throw InputError(experiment.source, "", "a tracked trajectory with at least two samples");
   }
-  const Eigen::Vector2d window = compare.window.value_or(
-      Eigen::Vector2d(experiment.samples(0, tip_column::time),
-                      experiment.samples(experiment.size() - 1, tip_column::time)));
+  const Eigen::Vector2d window = compare.window.value_or(Eigen::Vector2d(
+      experiment.samples(0, tip_column::time), experiment.samples(experiment.size() - 1, tip_column::time)));
   const double duration = window.y() - window.x() + compare.sim_shift;
   if (!(duration > 0.0)) {
     throw InputError("command line", "--window",
@@ -247,7 +270,7 @@ namespace {
 
 struct Outcome {
   bool ok = false;
-  std::string failure;    // the SimulationError's message
+  std::string failure;  // the SimulationError's message
   Eigen::VectorXd residual;
   CandidateErrors errors;
 };
@@ -474,8 +497,10 @@ class SimulationCost final : public ceres::CostFunction {
         jacobians[0], num_residuals(), static_cast<Eigen::Index>(n));
     for (std::size_t i = 0; i < n; ++i) {
       const double h = coordinates_.step[i];
-      const Outcome* plus = neighbours[i].first >= 0 ? results[static_cast<std::size_t>(neighbours[i].first)].get() : nullptr;
-      const Outcome* minus = neighbours[i].second >= 0 ? results[static_cast<std::size_t>(neighbours[i].second)].get() : nullptr;
+      const Outcome* plus =
+          neighbours[i].first >= 0 ? results[static_cast<std::size_t>(neighbours[i].first)].get() : nullptr;
+      const Outcome* minus =
+          neighbours[i].second >= 0 ? results[static_cast<std::size_t>(neighbours[i].second)].get() : nullptr;
       if (plus != nullptr && !plus->ok) plus = nullptr;
       if (minus != nullptr && !minus->ok) minus = nullptr;
       const auto col = static_cast<Eigen::Index>(i);
@@ -553,8 +578,8 @@ void check_options(const IdentifyOptions& options) {
   if (options.parameters.empty()) throw InputError(where, "--fit", "at least one parameter to fit");
   for (const FitSetup& s : options.parameters) {
     if (!(s.lower < s.upper)) {
-      throw InputError(where, "--bounds", s.parameter.name + ": lower < upper, got " + number_text(s.lower) + ":" +
-                                              number_text(s.upper));
+      throw InputError(where, "--bounds",
+                       s.parameter.name + ": lower < upper, got " + number_text(s.lower) + ":" + number_text(s.upper));
     }
     if (s.parameter.logarithmic() && !(s.lower > 0.0)) {
       throw InputError(where, "--bounds", s.parameter.name + ": a positive lower bound, got " + number_text(s.lower));
@@ -600,8 +625,8 @@ namespace {
 
 // One least-squares fit on the window of `options.compare`, from the parameters' start values.
 IdentifyResult fit_window(const SceneSource& scene, const InputSchedule& inputs, const TipSeries& experiment,
-                          const IdentifyOptions& options, std::chrono::steady_clock::time_point start_time,
-                          int stage, long simulations_before, cluster::TaskFarm* farm) {
+                          const IdentifyOptions& options, std::chrono::steady_clock::time_point start_time, int stage,
+                          long simulations_before, cluster::TaskFarm* farm) {
   const std::size_t n = options.parameters.size();
   const int jobs = job_count(options);
 
@@ -616,7 +641,8 @@ IdentifyResult fit_window(const SceneSource& scene, const InputSchedule& inputs,
     upper_u[i] = coordinates.to_u(i, s.upper);
     coordinates.step.push_back(s.parameter.logarithmic()
                                    ? options.difference_step
-                                   : options.difference_step * std::max(std::abs(s.start), typical_scale(s.parameter.kind)));
+                                   : options.difference_step *
+                                         std::max(std::abs(s.start), typical_scale(s.parameter.kind)));
   }
 
   // 2. The start point fixes the number of residuals; its failure ends the fit before it starts.
@@ -701,9 +727,8 @@ IdentifyResult identify_with(const SceneSource& scene, const InputSchedule& inpu
 
   // Growing windows, each fit starting where the last one ended.
   comparison_duration(experiment, options.compare);  // checks the window
-  const Eigen::Vector2d window = options.compare.window.value_or(
-      Eigen::Vector2d(experiment.samples(0, tip_column::time),
-                      experiment.samples(experiment.size() - 1, tip_column::time)));
+  const Eigen::Vector2d window = options.compare.window.value_or(Eigen::Vector2d(
+      experiment.samples(0, tip_column::time), experiment.samples(experiment.size() - 1, tip_column::time)));
   IdentifyOptions stage_options = options;
   IdentifyResult total;
   for (int stage = 1; stage <= options.stages; ++stage) {
@@ -782,16 +807,11 @@ nlohmann::json to_json(const IdentifyResult& result) {
                           {"at_bound", p.at_bound},
                           {"change_percent", p.start != 0.0 ? 100.0 * (p.value / p.start - 1.0) : 0.0}});
   }
-  return {{"parameters", parameters},
-          {"start", errors_json(result.start)},
-          {"fit", errors_json(result.fit)},
-          {"iterations", result.iterations},
-          {"simulations", result.simulations},
-          {"failed_simulations", result.failed_simulations},
-          {"wall_time_s", result.wall_time},
-          {"jobs", result.jobs},
-          {"converged", result.converged},
-          {"termination", result.termination}};
+  return {{"parameters", parameters},          {"start", errors_json(result.start)},
+          {"fit", errors_json(result.fit)},    {"iterations", result.iterations},
+          {"simulations", result.simulations}, {"failed_simulations", result.failed_simulations},
+          {"wall_time_s", result.wall_time},   {"jobs", result.jobs},
+          {"converged", result.converged},     {"termination", result.termination}};
 }
 
 }  // namespace mcrsim::analysis

@@ -12,8 +12,8 @@
 //
 // The Jacobian is taken by finite differences of whole simulations; the perturbed candidates of one
 // Jacobian are simulated in parallel (over threads, and over the ranks of an MPI job), each with its own
-// copy of the scene (and of its eMNS, which the simulation loop commands). Every candidate depends on its parameters only, and the solver itself runs on
-// one thread, so the fit is the same for any number of jobs.
+// copy of the scene (and of its eMNS, which the simulation loop commands). Every candidate depends on its parameters
+// only, and the solver itself runs on one thread, so the fit is the same for any number of jobs.
 //
 // Positive parameters (Young's moduli, remanence) are optimised as their logarithm, so that they stay
 // positive and a step means the same relative change at any magnitude; friction and damping, which may be
@@ -69,7 +69,7 @@ struct FitParameter {
   std::string name;  // as the user wrote it, e.g. "segments[1].young_modulus"
   std::string path;  // the scene key path (as `sweep --set` names it), e.g. "instrument.segments[1].young_modulus"
   ParameterKind kind = ParameterKind::young_modulus;
-  int index = -1;    // segment or magnet index; -1 for scalars and for magnets[*]
+  int index = -1;  // segment or magnet index; -1 for scalars and for magnets[*]
 
   // Optimised as log(value): the value must stay positive.
   bool logarithmic() const { return kind == ParameterKind::young_modulus || kind == ParameterKind::remanence; }
@@ -109,17 +109,17 @@ struct IdentifyProgress {
   double mean_position_error = 0.0;  // Table II mean, m (at the current parameters)
   double mean_angle_error = 0.0;     // rad
   bool step_accepted = true;
-  long simulations = 0;              // simulations run so far
-  double wall_time = 0.0;            // s since the fit started
+  long simulations = 0;    // simulations run so far
+  double wall_time = 0.0;  // s since the fit started
 };
 
 struct IdentifyOptions {
   std::vector<FitSetup> parameters;
-  CompareOptions compare;         // window, sim-shift, resample period (Table II: 0.3 s), offset, way-points
-  double position_weight = 1.0;   // per mm²
-  double angle_weight = 1.0;      // per deg²
-  int jobs = 0;                   // parallel simulations; 0: the hardware's threads
-  int max_iterations = 50;        // solver iterations (per stage)
+  CompareOptions compare;        // window, sim-shift, resample period (Table II: 0.3 s), offset, way-points
+  double position_weight = 1.0;  // per mm²
+  double angle_weight = 1.0;     // per deg²
+  int jobs = 0;                  // parallel simulations; 0: the hardware's threads
+  int max_iterations = 50;       // solver iterations (per stage)
   // Stages of growing windows [t0, t0 + k (t1 - t0) / stages], k = 1 .. stages, each fit starting where the
   // last ended. A long record in which the tip snaps through (the field turning past the instrument) has
   // an objective with many local minima in the parameters; its first part has not, and each longer window
@@ -128,8 +128,8 @@ struct IdentifyOptions {
   // Finite-difference step: in log(value) for logarithmic parameters (1e-3 = 0.1 %), relative to
   // max(|value|, typical scale) otherwise. Central differences, one-sided at a bound.
   double difference_step = 1e-3;
-  double function_tolerance = 1e-8;   // relative objective change that ends the fit
-  double parameter_tolerance = 1e-8;  // relative step that ends the fit
+  double function_tolerance = 1e-8;                       // relative objective change that ends the fit
+  double parameter_tolerance = 1e-8;                      // relative step that ends the fit
   std::function<void(const IdentifyProgress&)> progress;  // called at the start and after every iteration
 };
 
@@ -162,8 +162,8 @@ struct IdentifyResult {
   long failed_simulations = 0;  // candidates whose simulation stopped with a SimulationError
   double wall_time = 0.0;       // s
   int jobs = 1;
-  bool converged = false;       // a tolerance ended the (last stage's) fit, not the iteration limit or a failure
-  std::string termination;      // the solver's own account
+  bool converged = false;   // a tolerance ended the (last stage's) fit, not the iteration limit or a failure
+  std::string termination;  // the solver's own account
 };
 
 // Simulates `scene` under `inputs` from t = 0 for `duration` and returns the tip series (mcrsim tip.csv
@@ -175,9 +175,8 @@ double comparison_duration(const TipSeries& experiment, const CompareOptions& co
 
 // Errors of one candidate: the scene's parameters set to `values` (in `options.parameters` order),
 // simulated and compared with `experiment`.
-CandidateErrors evaluate_candidate(const SceneSource& scene, const InputSchedule& inputs,
-                                   const TipSeries& experiment, const IdentifyOptions& options,
-                                   const std::vector<double>& values);
+CandidateErrors evaluate_candidate(const SceneSource& scene, const InputSchedule& inputs, const TipSeries& experiment,
+                                   const IdentifyOptions& options, const std::vector<double>& values);
 
 // Fits the parameters. Throws InputError for options that cannot apply (no parameters, a start outside
 // its bounds, non-positive bounds of a logarithmic parameter, non-positive weights or jobs < 0) and

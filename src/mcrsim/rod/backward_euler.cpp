@@ -46,8 +46,8 @@ Quaterniond unit(const Quaterniond& q) {
 // where they are). To first order this is the plain update x += dx, so the Newton direction and the solution
 // are unchanged; but a node chain that swings through a large angle keeps its element lengths instead of
 // stretching along the tangent lines, the nonlinearity that otherwise forces damped steps.
-MCRSIM_KERNEL void retract(RodState& s, const std::vector<Vector6d>& increment, double scale, const std::vector<char>& prescribed,
-             bool follow_chords) {
+MCRSIM_KERNEL void retract(RodState& s, const std::vector<Vector6d>& increment, double scale,
+                           const std::vector<char>& prescribed, bool follow_chords) {
   const std::size_t n = s.position.size();
   if (!follow_chords) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -99,7 +99,8 @@ int leading_prescribed(const StepLoads& loads, int nodes) {
   prescribed.assign(static_cast<std::size_t>(nodes), 0);
   for (const PrescribedNode& p : loads.prescribed) prescribed[static_cast<std::size_t>(p.node)] = 1;
   int first = 0;
-  while (first + 1 < nodes && prescribed[static_cast<std::size_t>(first)] && prescribed[static_cast<std::size_t>(first + 1)]) {
+  while (first + 1 < nodes && prescribed[static_cast<std::size_t>(first)] &&
+         prescribed[static_cast<std::size_t>(first + 1)]) {
     ++first;
   }
   return first;
@@ -143,8 +144,9 @@ void BackwardEulerStepper::static_forces(const RodState& state, const MagneticFi
   }
   for (int e = 0; e + 1 < n; ++e) {
     const auto a = static_cast<std::size_t>(e);
-    const ElementForces ef = cosserat_element(state.position[a], state.orientation[a], state.position[a + 1],
-                                              state.orientation[a + 1], rod_.elements[a], stiffness ? Tangent::full : Tangent::none);
+    const ElementForces ef =
+        cosserat_element(state.position[a], state.orientation[a], state.position[a + 1], state.orientation[a + 1],
+                         rod_.elements[a], stiffness ? Tangent::full : Tangent::none);
     force[a] -= ef.gradient_a;
     force[a + 1] -= ef.gradient_b;
     if (stiffness) add_element(*stiffness, e, ef);
@@ -158,15 +160,16 @@ void BackwardEulerStepper::static_forces(const RodState& state, const MagneticFi
   }
 }
 
-void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial, double dt,
-                                    const MagneticField& field, const StepLoads& loads, bool store_damping,
-                                    std::vector<Vector6d>& residual, BlockTridiagonal& matrix) {
+void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial, double dt, const MagneticField& field,
+                                    const StepLoads& loads, bool store_damping, std::vector<Vector6d>& residual,
+                                    BlockTridiagonal& matrix) {
   assemble_into(start, trial, dt, &field, loads, store_damping, residual, &matrix);
 }
 
 MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, const RodState& trial, double dt,
-                                         const MagneticField* field, const StepLoads& loads, bool store_damping,
-                                         std::vector<Vector6d>& residual, BlockTridiagonal* matrix_or_null) const {
+                                                       const MagneticField* field, const StepLoads& loads,
+                                                       bool store_damping, std::vector<Vector6d>& residual,
+                                                       BlockTridiagonal* matrix_or_null) const {
   const int n = rod_.nodes();
   const auto un = static_cast<std::size_t>(n);
   residual.assign(un, Vector6d::Zero());
@@ -463,8 +466,7 @@ void BackwardEulerStepper::substep(RodState& state, double dt, const MagneticFie
   if (depth >= settings_.max_halvings) {
     std::ostringstream message;
     message << "Newton iterations did not converge even with the time step cut to " << dt
-            << " s (last scaled increment " << stats.increment << ", tolerance " << settings_.newton_tolerance
-            << ")";
+            << " s (last scaled increment " << stats.increment << ", tolerance " << settings_.newton_tolerance << ")";
     throw SimulationError(message.str());
   }
   // Two half steps; prescribed nodes pass through the midpoint of their motion.

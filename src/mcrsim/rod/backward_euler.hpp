@@ -17,8 +17,8 @@ namespace mcrsim {
 struct StepperSettings {
   double newton_tolerance = 1e-6;  // on the Newton increment: |dx| / element length and |d theta| (rad)
   int max_iterations = 25;
-  int max_halvings = 5;            // a failed step retries down to dt / 2^max_halvings
-  double rayleigh_mass = 0.0;      // 1/s: damping force -rayleigh_mass * M * v
+  int max_halvings = 5;              // a failed step retries down to dt / 2^max_halvings
+  double rayleigh_mass = 0.0;        // 1/s: damping force -rayleigh_mass * M * v
   double rayleigh_stiffness = 0.01;  // s: damping force -rayleigh_stiffness * K * v
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
 };
@@ -62,8 +62,7 @@ class BackwardEulerStepper {
 
   // Residual r(q) and Newton matrix dr/dq of the step from `start` to `trial` (exposed for tests).
   void assemble(const RodState& start, const RodState& trial, double dt, const MagneticField& field,
-                const StepLoads& loads, bool store_damping, std::vector<Vector6d>& residual,
-                BlockTridiagonal& matrix);
+                const StepLoads& loads, bool store_damping, std::vector<Vector6d>& residual, BlockTridiagonal& matrix);
 
   // Generalised elastic + magnetic + gravity force on every node at a state, and its Jacobian
   // (-d force / d q assembled into `stiffness`); exposed for tests of the exact tangents.

@@ -46,8 +46,8 @@ class BlockTridiagonal {
  private:
   std::vector<Matrix6d> diag_, lower_, upper_;
   int first_ = 0;
-  std::vector<Matrix6d> inverse_;  // inverses of the Schur-complemented diagonal blocks: a solve is then three small
-                                   // products per node
+  std::vector<Matrix6d> inverse_;   // inverses of the Schur-complemented diagonal blocks: a solve is then three small
+                                    // products per node
   std::vector<Matrix6d> coupling_;  // pivot_i^{-1} * upper_i
 };
 

@@ -79,7 +79,8 @@ Rod discretize(const std::vector<SegmentSpec>& segments, const std::vector<Magne
   rod.magnet_dipoles = static_cast<int>(rod.dipoles.size());
   for (std::size_t n = 0; n < nodes; ++n) {
     if (node_magnetic_moment[n] != 0.0) {
-      rod.dipoles.push_back({static_cast<int>(n), Eigen::Vector3d::Zero(), Eigen::Vector3d(node_magnetic_moment[n], 0, 0)});
+      rod.dipoles.push_back(
+          {static_cast<int>(n), Eigen::Vector3d::Zero(), Eigen::Vector3d(node_magnetic_moment[n], 0, 0)});
     }
   }
   return rod;

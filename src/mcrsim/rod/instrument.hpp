@@ -13,9 +13,9 @@ struct SegmentSpec {
   double inner_diameter = 0.0;  // m (0: solid)
   double young_modulus = 0.0;   // Pa
   double poisson_ratio = 0.45;
-  double density = 1100.0;      // kg/m^3
+  double density = 1100.0;  // kg/m^3
   int elements = 1;
-  double magnetization = 0.0;   // A/m along the local x axis (hard-magnetic soft segment); 0: none
+  double magnetization = 0.0;  // A/m along the local x axis (hard-magnetic soft segment); 0: none
 };
 
 struct MagnetSpec {
@@ -34,7 +34,7 @@ double magnet_moment(const MagnetSpec& magnet);
 // Cross-section and material of one element.
 struct ElementProperties {
   double rest_length = 0.0;
-  Eigen::Vector3d bend_twist_stiffness = Eigen::Vector3d::Zero();    // (G J, E I, E I), N m^2
+  Eigen::Vector3d bend_twist_stiffness = Eigen::Vector3d::Zero();     // (G J, E I, E I), N m^2
   Eigen::Vector3d stretch_shear_stiffness = Eigen::Vector3d::Zero();  // (E A, k G A, k G A), N
   double mass_per_length = 0.0;                                       // kg/m
   Eigen::Vector3d inertia_per_length = Eigen::Vector3d::Zero();       // rho (J, I, I), kg m
@@ -51,10 +51,10 @@ struct NodeDipole {
 struct Rod {
   std::vector<double> arc_length;  // of each node from the proximal end, m
   std::vector<ElementProperties> elements;
-  std::vector<double> node_mass;                 // lumped, kg
-  std::vector<Eigen::Vector3d> node_inertia;     // lumped, body-frame principal moments, kg m^2
-  std::vector<NodeDipole> dipoles;               // magnets first (in spec order), then magnetisation
-  int magnet_dipoles = 0;                        // how many of `dipoles` are the spec's magnets
+  std::vector<double> node_mass;              // lumped, kg
+  std::vector<Eigen::Vector3d> node_inertia;  // lumped, body-frame principal moments, kg m^2
+  std::vector<NodeDipole> dipoles;            // magnets first (in spec order), then magnetisation
+  int magnet_dipoles = 0;                     // how many of `dipoles` are the spec's magnets
   double total_length() const { return arc_length.back(); }
   int nodes() const { return static_cast<int>(arc_length.size()); }
 };

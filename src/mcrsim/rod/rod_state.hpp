@@ -10,9 +10,9 @@
 namespace mcrsim {
 
 struct RodState {
-  std::vector<Eigen::Vector3d> position;        // m, world
-  std::vector<Eigen::Quaterniond> orientation;  // node frame to world; local x = tangent
-  std::vector<Eigen::Vector3d> velocity;        // m/s, world
+  std::vector<Eigen::Vector3d> position;          // m, world
+  std::vector<Eigen::Quaterniond> orientation;    // node frame to world; local x = tangent
+  std::vector<Eigen::Vector3d> velocity;          // m/s, world
   std::vector<Eigen::Vector3d> angular_velocity;  // rad/s, body frame
 
   int nodes() const { return static_cast<int>(position.size()); }

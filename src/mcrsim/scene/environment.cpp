@@ -8,7 +8,8 @@ TriangleMesh environment_mesh(const Scene& scene, const anatomy::Anatomy* genera
   TriangleMesh all;
   for (const EnvironmentMesh& env : scene.environment) {
     if (!env.anatomy.empty()) {
-      append_mesh(all, generated && generated->name == env.anatomy ? generated->mesh : anatomy::generate(env.anatomy).mesh);
+      append_mesh(all,
+                  generated && generated->name == env.anatomy ? generated->mesh : anatomy::generate(env.anatomy).mesh);
       continue;
     }
     MeshPlacement placement;

@@ -56,13 +56,14 @@ void check_scale(const Scene& scene, std::size_t index, const TriangleMesh& mesh
   const double size = box.sizes().maxCoeff();
   if (size > kLargestMesh) {
     throw InputError(file, key + ".scale",
-                     "a mesh of a body's size: " + env.mesh.filename().string() + " spans " + metres(size) + " with scale " +
-                         std::to_string(env.scale) + " (a file in millimetres needs scale: 0.001)");
+                     "a mesh of a body's size: " + env.mesh.filename().string() + " spans " + metres(size) +
+                         " with scale " + std::to_string(env.scale) + " (a file in millimetres needs scale: 0.001)");
   }
   if (size < 4.0 * radius) {
     throw InputError(file, key + ".scale",
                      "a mesh larger than the instrument: " + env.mesh.filename().string() + " spans " + metres(size) +
-                         ", less than the instrument's diameter of " + metres(2.0 * radius) + " (is it in metres already?)");
+                         ", less than the instrument's diameter of " + metres(2.0 * radius) +
+                         " (is it in metres already?)");
   }
 }
 
@@ -96,13 +97,13 @@ void check_side(const Scene& scene, std::size_t index, const TriangleMesh& mesh,
   if (behind == 0 || behind < free) return;
   if (enclosed > 0.5) {
     throw InputError(file, key + ".flip_normals",
-                     std::string(env.flip_normals ? "false" : "true") + ": the instrument's start at " + point_text(deepest) +
-                         " lies inside the surface of " + env.mesh.filename().string() +
+                     std::string(env.flip_normals ? "false" : "true") + ": the instrument's start at " +
+                         point_text(deepest) + " lies inside the surface of " + env.mesh.filename().string() +
                          ", whose normals point away from it; normals must point into the free space (the lumen)");
   }
   throw InputError(file, "instrument.base",
-                   "an entry pose in the free space: the entry " + point_text(deepest) + " lies " + metres(-deepest_distance) +
-                       " behind the walls of " + env.mesh.filename().string() +
+                   "an entry pose in the free space: the entry " + point_text(deepest) + " lies " +
+                       metres(-deepest_distance) + " behind the walls of " + env.mesh.filename().string() +
                        ", outside its surface (check the entry pose and " + key + ".pose; or " + key +
                        ".flip_normals, for an obstacle whose free space is outside it or an entry in an open inlet)");
 }
@@ -165,7 +166,8 @@ CheckedEnvironment checked_environment_mesh(const Scene& scene, const Pose& entr
       << " outside the bounding box of the meshes, " << point_text(box.min()) << " to " << point_text(box.max())
       << " (check instrument.base and the meshes' pose and scale)";
     throw InputError(scene.file.string(),
-                     files.size() == 1 ? "environment[" + std::to_string(files[0].first) + "].pose" : "instrument.base", s.str());
+                     files.size() == 1 ? "environment[" + std::to_string(files[0].first) + "].pose" : "instrument.base",
+                     s.str());
   }
   // 3. The side of every mesh file's walls the instrument starts on.
   for (const auto& [i, mesh] : files) {

@@ -9,8 +9,8 @@
 namespace mcrsim {
 
 struct InstrumentPreset {
-  std::string name;         // validation, aa_short, aa_medium, aa_long, ica_short, ica_medium, ica_long
-  std::string description;  // one line for listings
+  std::string name;                   // validation, aa_short, aa_medium, aa_long, ica_short, ica_medium, ica_long
+  std::string description;            // one line for listings
   std::vector<SegmentSpec> segments;  // proximal -> distal
   std::vector<MagnetSpec> magnets;
   double time_step = 0.02;  // s

@@ -91,18 +91,19 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
 
   if (preset) scene.contact.friction = preset->friction;
   if (const auto contact = root.optional_map("contact")) {
-    scene.contact.friction = contact->number("friction", scene.contact.friction, Range{0.0, 2.0, "a friction coefficient between 0 and 2"});
+    scene.contact.friction =
+        contact->number("friction", scene.contact.friction, Range{0.0, 2.0, "a friction coefficient between 0 and 2"});
     // Defaults from ContactSpec, the same as for a scene without a contact block.
-    scene.contact.distance =
-        contact->number("distance", scene.contact.distance, Range{0.0, 0.05, "a distance in metres between 0 and 0.05"});
+    scene.contact.distance = contact->number("distance", scene.contact.distance,
+                                             Range{0.0, 0.05, "a distance in metres between 0 and 0.05"});
     scene.contact.alarm_distance = contact->number("alarm_distance", scene.contact.alarm_distance,
                                                    Range{0.0, 0.1, "a distance in metres between 0 and 0.1"});
     contact->finish();
   }
 
   if (const auto solver = root.optional_map("solver")) {
-    scene.solver.newton_tolerance =
-        solver->number("newton_tolerance", scene.solver.newton_tolerance, Range{1e-14, 1e-2, "a tolerance between 1e-14 and 1e-2"});
+    scene.solver.newton_tolerance = solver->number("newton_tolerance", scene.solver.newton_tolerance,
+                                                   Range{1e-14, 1e-2, "a tolerance between 1e-14 and 1e-2"});
     scene.solver.max_iterations = solver->integer("max_iterations", scene.solver.max_iterations, 1, 1000);
     scene.solver.max_halvings = solver->integer("max_halvings", scene.solver.max_halvings, 0, 12);
     solver->finish();
@@ -140,8 +141,9 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
     }
   }
   if (const auto damping = instrument.optional_map("damping")) {
-    scene.solver.rayleigh_stiffness = damping->number("rayleigh_stiffness", scene.solver.rayleigh_stiffness,
-                                                      Range{0.0, 100.0, "a stiffness damping in seconds between 0 and 100"});
+    scene.solver.rayleigh_stiffness =
+        damping->number("rayleigh_stiffness", scene.solver.rayleigh_stiffness,
+                        Range{0.0, 100.0, "a stiffness damping in seconds between 0 and 100"});
     scene.solver.rayleigh_mass = damping->number("rayleigh_mass", scene.solver.rayleigh_mass,
                                                  Range{0.0, 1e4, "a mass damping in 1/s between 0 and 1e4"});
     damping->finish();
@@ -149,9 +151,11 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
   instrument.finish();
 
   // Without an emns section the instrument sits in a zero uniform field.
-  const YamlReader emns = root.optional_map("emns").value_or(YamlReader(YAML::Node(YAML::NodeType::Map), root.file(), "emns"));
+  const YamlReader emns =
+      root.optional_map("emns").value_or(YamlReader(YAML::Node(YAML::NodeType::Map), root.file(), "emns"));
   scene.initial_field = emns.vector3("field", Eigen::Vector3d::Zero());
-  if (scene.initial_field.norm() > 1.0) emns.fail("field", "expected a field in tesla below 1 T (SI units: 0.02 for 20 mT)");
+  if (scene.initial_field.norm() > 1.0)
+    emns.fail("field", "expected a field in tesla below 1 T (SI units: 0.02 for 20 mT)");
   scene.emns = read_emns_spec(emns, scene_dir);
 
   for (const YamlReader& env : root.optional_sequence_of_maps("environment")) {

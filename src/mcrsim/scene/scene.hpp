@@ -16,8 +16,8 @@ namespace mcrsim {
 
 struct ContactSpec {
   double friction = 0.01;
-  double distance = 0.0;        // m: contact acts when the gap falls below this (0: at the outer radius)
-  double alarm_distance = 1e-3; // m: candidates are collected within this gap
+  double distance = 0.0;         // m: contact acts when the gap falls below this (0: at the outer radius)
+  double alarm_distance = 1e-3;  // m: candidates are collected within this gap
 };
 
 struct EnvironmentMesh {
@@ -43,7 +43,7 @@ struct Scene {
   std::string name;
   std::filesystem::path file;
   double time_step = 0.02;
-  std::optional<double> duration;  // s; absent: the inputs' last time, else 10 s
+  std::optional<double> duration;                           // s; absent: the inputs' last time, else 10 s
   Eigen::Vector3d initial_field = Eigen::Vector3d::Zero();  // desired field at t = 0, T
   ContactSpec contact;
   InstrumentSpec instrument;
@@ -55,7 +55,7 @@ struct Scene {
   bool base_given = false;
   std::optional<std::filesystem::path> inputs;
   int shape_every = 10;  // steps between recorded shapes
-  EmnsSpec emns;  // what the eMNS is; each Simulation builds its own from it
+  EmnsSpec emns;         // what the eMNS is; each Simulation builds its own from it
 };
 
 // Reads and checks a scene file; errors name the file, the key and what was expected.

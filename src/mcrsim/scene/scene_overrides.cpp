@@ -101,7 +101,8 @@ void apply_override(YAML::Node& root, const SceneOverride& o, const std::string&
       }
       child.reset(node[step.index]);
     } else {
-      if (!node.IsMap()) throw InputError(file, here, "expected " + parent + " to be a map with key '" + step.key + "'");
+      if (!node.IsMap())
+        throw InputError(file, here, "expected " + parent + " to be a map with key '" + step.key + "'");
       if (!node[step.key]) {
         std::vector<std::string> keys;
         for (const auto& kv : node) keys.push_back(kv.first.as<std::string>());

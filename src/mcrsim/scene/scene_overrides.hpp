@@ -19,7 +19,7 @@ struct SceneOverride {
 
 // One step of a key path: a map key or a list index.
 struct KeyPathStep {
-  std::string key;      // empty for an index step
+  std::string key;  // empty for an index step
   std::size_t index = 0;
   bool is_index() const { return key.empty(); }
 };

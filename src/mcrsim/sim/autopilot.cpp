@@ -17,7 +17,8 @@ using Eigen::Vector3d;
 
 // `c` from arc length `from` to `to`: the samples strictly between, then the point at `to` (the point at
 // `from` too when `points` is empty).
-void append_range(const Centerline& c, double from, double to, std::vector<Vector3d>& points, std::vector<double>& radii) {
+void append_range(const Centerline& c, double from, double to, std::vector<Vector3d>& points,
+                  std::vector<double>& radii) {
   auto add = [&](const Vector3d& p, double r) {
     if (!points.empty() && (p - points.back()).norm() < 1e-9) return;
     points.push_back(p);
@@ -56,7 +57,8 @@ std::vector<std::size_t> chain_to(const anatomy::Anatomy& a, std::size_t c) {
     chain.push_back(static_cast<std::size_t>(p));
   }
   std::reverse(chain.begin(), chain.end());
-  if (chain.front() != 0) throw std::invalid_argument("centerline '" + a.centerlines[c].name() + "' is not joined to the main one");
+  if (chain.front() != 0)
+    throw std::invalid_argument("centerline '" + a.centerlines[c].name() + "' is not joined to the main one");
   return chain;
 }
 

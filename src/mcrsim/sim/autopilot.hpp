@@ -57,7 +57,7 @@ class Autopilot {
   anatomy::Centerline path_;
   AutopilotSettings settings_;
   double s_ = 0.0;
-  double s_target_ = 0.0;  // arc length where the path enters the target region
+  double s_target_ = 0.0;    // arc length where the path enters the target region
   bool ball_target_ = true;  // the target is a ball (no centerline of its name)
   double stop_at_ = -1.0;
   Eigen::Vector3d field_ = Eigen::Vector3d::Zero();

@@ -12,8 +12,8 @@ std::string stop_diagnosis(const Simulation& sim) {
   const long outside = sim.emns().workspace_warnings();
   if (outside > 0) {
     const long steps = std::max(sim.totals().steps, 1L);
-    s << "; the field was sampled outside the eMNS's calibrated workspace " << outside << " times in " << steps << " steps ("
-      << static_cast<double>(outside) / static_cast<double>(steps) << " per step)";
+    s << "; the field was sampled outside the eMNS's calibrated workspace " << outside << " times in " << steps
+      << " steps (" << static_cast<double>(outside) / static_cast<double>(steps) << " per step)";
   }
   if (const CollisionMesh* walls = sim.walls()) {
     // Nodes on the insertion line outside the body are not in the free space by design: only those inside count.
@@ -35,8 +35,9 @@ std::string stop_diagnosis(const Simulation& sim) {
     }
     if (behind > 0) {
       const Eigen::Vector3d& p = sim.state().position[static_cast<std::size_t>(deepest)];
-      s << "; " << behind << " node" << (behind == 1 ? " lies" : "s lie") << " out of the mesh (behind its walls), the deepest, node "
-        << deepest << " at [" << p.x() << ", " << p.y() << ", " << p.z() << "] m, by " << -depth << " m";
+      s << "; " << behind << " node" << (behind == 1 ? " lies" : "s lie")
+        << " out of the mesh (behind its walls), the deepest, node " << deepest << " at [" << p.x() << ", " << p.y()
+        << ", " << p.z() << "] m, by " << -depth << " m";
     }
   }
   return s.str();

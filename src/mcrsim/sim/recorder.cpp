@@ -59,9 +59,10 @@ void RunRecorder::record(const Simulation& sim) {
   advancer_ << fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{}\n", sim.time(), sim.inserted_length(), c.insertion_speed,
                            sim.advancer_force(), sim.advancer_stalled() ? 1 : 0);
   for (const RodContact& k : sim.contacts()) {
-    contacts_ << fmt::format("{:.6f},{},{:.6f},{:.9g},{:.9g},{:.9g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.6g}\n",
-                             sim.time(), k.segment, k.parameter, k.point.x(), k.point.y(), k.point.z(), k.normal.x(),
-                             k.normal.y(), k.normal.z(), k.force.x(), k.force.y(), k.force.z(), k.normal_force, k.end_gap);
+    contacts_ << fmt::format(
+        "{:.6f},{},{:.6f},{:.9g},{:.9g},{:.9g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.6g}\n",
+        sim.time(), k.segment, k.parameter, k.point.x(), k.point.y(), k.point.z(), k.normal.x(), k.normal.y(),
+        k.normal.z(), k.force.x(), k.force.y(), k.force.z(), k.normal_force, k.end_gap);
   }
   if (sim.totals().steps % shape_every_ == 0) write_shape(sim);
 }
@@ -88,7 +89,8 @@ void RunRecorder::finish(const Simulation& sim, double wall_time, const std::str
   j["wall_time"] = wall_time;
   j["steps_per_second"] = wall_time > 0.0 ? static_cast<double>(steps) / wall_time : 0.0;
   j["real_time_factor"] = wall_time > 0.0 ? sim.time() / wall_time : 0.0;
-  j["final_tip"] = {{"position", {tip.x(), tip.y(), tip.z()}}, {"direction", {direction.x(), direction.y(), direction.z()}}};
+  j["final_tip"] = {{"position", {tip.x(), tip.y(), tip.z()}},
+                    {"direction", {direction.x(), direction.y(), direction.z()}}};
   j["max_contact_force"] = sim.totals().max_contact_force;
   j["contacts_per_step"] = steps > 0 ? static_cast<double>(sim.totals().contacts) / static_cast<double>(steps) : 0.0;
   j["mean_contact_force"] = steps > 0 ? sim.totals().contact_force_sum / static_cast<double>(steps) : 0.0;
@@ -99,19 +101,24 @@ void RunRecorder::finish(const Simulation& sim, double wall_time, const std::str
     j["advancer"] = {{"max_force", *limit},
                      {"stalled_steps", sim.totals().advancer_stalls},
                      {"first_stall_time", sim.totals().first_stall >= 0.0 ? nlohmann::json(sim.totals().first_stall)
-                                                                         : nlohmann::json(nullptr)}};
+                                                                          : nlohmann::json(nullptr)}};
   }
   j["tip_path_length"] = sim.totals().tip_path_length;
   if (sim.has_target()) {
     j["task"] = {{"anatomy", sim.scene().anatomy},
                  {"target", sim.scene().target},
                  {"target_reached", sim.tip_in_target()},
-                 {"first_reached_time", sim.first_reached() >= 0.0 ? nlohmann::json(sim.first_reached()) : nlohmann::json(nullptr)}};
+                 {"first_reached_time",
+                  sim.first_reached() >= 0.0 ? nlohmann::json(sim.first_reached()) : nlohmann::json(nullptr)}};
   }
   j["nodes"] = sim.rod().nodes();
-  j["newton_iterations_per_step"] = steps > 0 ? static_cast<double>(sim.totals().newton_iterations) / static_cast<double>(steps) : 0.0;
+  j["newton_iterations_per_step"] =
+      steps > 0 ? static_cast<double>(sim.totals().newton_iterations) / static_cast<double>(steps) : 0.0;
   j["retried_substeps"] = sim.totals().substeps;
-  j["final_energy"] = {{"elastic", energy.elastic}, {"kinetic", energy.kinetic}, {"magnetic", energy.magnetic}, {"gravity", energy.gravity}};
+  j["final_energy"] = {{"elastic", energy.elastic},
+                       {"kinetic", energy.kinetic},
+                       {"magnetic", energy.magnetic},
+                       {"gravity", energy.gravity}};
   j["emns"] = sim.emns().describe();
   j["field_workspace_warnings"] = sim.emns().workspace_warnings();
   // Each environment mesh as it loaded: open boundaries (vessel inlets and outlets) are reported, not rejected.

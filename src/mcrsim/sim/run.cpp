@@ -23,8 +23,7 @@ RunPlan plan_run(const Scene& scene, const std::optional<std::filesystem::path>&
 }
 
 RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double duration, const std::filesystem::path& out,
-                    const ProgressCallback& progress, const Controller& controller,
-                    const anatomy::Anatomy* generated) {
+                    const ProgressCallback& progress, const Controller& controller, const anatomy::Anatomy* generated) {
   Simulation sim(scene, inputs, generated);
   RunRecorder recorder(out, scene.shape_every);
   const long steps = std::lround(duration / scene.time_step);

@@ -26,17 +26,17 @@ RunPlan plan_run(const Scene& scene, const std::optional<std::filesystem::path>&
 struct RunResult {
   std::string error;  // empty when the run finished; else why it stopped (what was written is kept)
   long steps = 0;
-  double simulated_time = 0.0;   // s
-  double wall_time = 0.0;        // s
+  double simulated_time = 0.0;  // s
+  double wall_time = 0.0;       // s
   double steps_per_second = 0.0;
-  Eigen::Vector3d tip_position = Eigen::Vector3d::Zero();   // m, at the end
-  Eigen::Vector3d tip_direction = Eigen::Vector3d::UnitX(); // unit tangent (local x) at the end
-  double tip_path_length = 0.0;  // m, the length of the tip's polyline over the recorded steps
-  bool has_target = false;          // the scene is a task with a target region
-  bool target_reached = false;      // the tip is in the target at the end
-  double first_reached_time = -1.0; // s, when the tip first entered the target; < 0: never
-  double max_contact_force = 0.0;   // N, the largest contact force of any contact and step
-  double max_advancer_force = 0.0;  // N, the largest advancer force magnitude
+  Eigen::Vector3d tip_position = Eigen::Vector3d::Zero();    // m, at the end
+  Eigen::Vector3d tip_direction = Eigen::Vector3d::UnitX();  // unit tangent (local x) at the end
+  double tip_path_length = 0.0;      // m, the length of the tip's polyline over the recorded steps
+  bool has_target = false;           // the scene is a task with a target region
+  bool target_reached = false;       // the tip is in the target at the end
+  double first_reached_time = -1.0;  // s, when the tip first entered the target; < 0: never
+  double max_contact_force = 0.0;    // N, the largest contact force of any contact and step
+  double max_advancer_force = 0.0;   // N, the largest advancer force magnitude
   bool finished() const { return error.empty(); }
 };
 

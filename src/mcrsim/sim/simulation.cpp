@@ -21,7 +21,7 @@ namespace mcrsim {
 namespace {
 constexpr int kMaxTunnellingHalvings = 4;
 constexpr int kContactPasses = 3;
-constexpr double kMaxCorrection = 2e-2;  // m: a larger contact correction is redone in smaller steps
+constexpr double kMaxCorrection = 2e-2;         // m: a larger contact correction is redone in smaller steps
 constexpr double kPenetrationTolerance = 1e-6;  // m
 constexpr double kUnresolvedPenetration = 0.2;  // of the radius, met by the last contact pass: step halved
 // A step that had to be halved is followed by steps halved as often from the start, until this many in a row
@@ -48,9 +48,9 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
     settings.port_axis = scene.instrument.base.orientation * Eigen::Vector3d::UnitX();
   }
   // The meshes are checked against the entry as they load (scale, pose, flip_normals: see environment_check.hpp).
-  CheckedEnvironment environment = checked_environment_mesh(scene, scene.instrument.base,
-                                                            scene.instrument.insertion.value_or(rod.total_length()), radius,
-                                                            generated ? &*generated : nullptr);
+  CheckedEnvironment environment =
+      checked_environment_mesh(scene, scene.instrument.base, scene.instrument.insertion.value_or(rod.total_length()),
+                               radius, generated ? &*generated : nullptr);
   reports = std::move(environment.reports);
   return std::make_unique<RodContactSolver>(CollisionMesh(std::move(environment.mesh)), settings);
 }
@@ -72,7 +72,8 @@ Simulation::Simulation(const Scene& scene, InputSchedule inputs, const anatomy::
       } catch (const std::out_of_range&) {
         std::string names;
         for (const anatomy::Target& t : generated->targets) names += (names.empty() ? "" : ", ") + t.name();
-        throw InputError(scene_.file.string(), "task.target", "expected a target of " + scene_.anatomy + " (" + names + ")");
+        throw InputError(scene_.file.string(), "task.target",
+                         "expected a target of " + scene_.anatomy + " (" + names + ")");
       }
     }
   }
@@ -109,7 +110,9 @@ void Simulation::prescribe_outside_nodes() {
 Eigen::Vector3d Simulation::distal_magnet_position() const {
   if (rod_.magnet_dipoles == 0) return state_.position.back();
   // The magnet furthest along the instrument: its node's arc length plus its offset along the node's axis.
-  const auto arc = [&](const NodeDipole& d) { return rod_.arc_length[static_cast<std::size_t>(d.node)] + d.offset.x(); };
+  const auto arc = [&](const NodeDipole& d) {
+    return rod_.arc_length[static_cast<std::size_t>(d.node)] + d.offset.x();
+  };
   const NodeDipole* distal = &rod_.dipoles[0];
   for (int i = 1; i < rod_.magnet_dipoles; ++i) {
     const NodeDipole& d = rod_.dipoles[static_cast<std::size_t>(i)];
@@ -163,7 +166,8 @@ void Simulation::solve_step(double dt, int depth) {
     const auto first = static_cast<std::size_t>(loads_.prescribed.back().node) + 1;
     const std::span<const Eigen::Vector3d> before(start.position.data() + first, start.position.size() - first);
     const std::span<const Eigen::Vector3d> after(state_.position.data() + first, state_.position.size() - first);
-    const WallCrossing crossing = before.empty() ? WallCrossing{} : first_wall_crossing(contact_->mesh(), before, after);
+    const WallCrossing crossing =
+        before.empty() ? WallCrossing{} : first_wall_crossing(contact_->mesh(), before, after);
     // A correction far larger than the contact band is outside its linearisation (a buckled instrument near
     // a snap-through has an almost singular Newton matrix): the step is redone in halves as well, and so is
     // one whose contact problem was indefinite (an unstable free motion; smaller steps add inertia).
@@ -180,9 +184,8 @@ void Simulation::solve_step(double dt, int depth) {
       message << "the contact correction moved the instrument by " << corrected << " m at t = " << time_
               << " s even with the time step cut to " << dt << " s ("
               << (unstable ? "the free motion is unstable, its contact problem indefinite; " : "")
-              << "the contact problem is singular: "
-              << contact_->describe_conditioning() << "; the free motion's " << where(most, free_positions[most])
-              << ")";
+              << "the contact problem is singular: " << contact_->describe_conditioning() << "; the free motion's "
+              << where(most, free_positions[most]) << ")";
       throw SimulationError(message.str());
     }
     if ((crossing.crossed || too_far || unstable || unresolved) && depth < kMaxTunnellingHalvings) {

@@ -20,9 +20,9 @@ namespace mcrsim {
 struct SimulationTotals {
   long steps = 0;
   long newton_iterations = 0;
-  long substeps = 0;          // steps beyond one per time step, from retries with smaller steps
-  long contacts = 0;          // contacts summed over steps
-  double max_contact_force = 0.0;  // largest single contact force, N
+  long substeps = 0;                     // steps beyond one per time step, from retries with smaller steps
+  long contacts = 0;                     // contacts summed over steps
+  double max_contact_force = 0.0;        // largest single contact force, N
   double max_total_contact_force = 0.0;  // largest sum of contact forces in one step, N
   double contact_force_sum = 0.0;        // sum over steps of each step's total contact force, N
   double max_advancer_force = 0.0;       // N
@@ -41,10 +41,10 @@ struct SimulationSnapshot {
   bool advancer_stalled = false;  // the last step's push held back by the force limit
   InputSample command;
   Eigen::Vector3d command_point = Eigen::Vector3d::Zero();  // where the eMNS solved the last command
-  std::vector<RodContact> contacts;    // of the last step
-  std::vector<RodContact> remembered;  // the contact solver's warm start
-  bool first_trial_accepted = true;    // the stepper's choice for the next step's first trial
-  int split = 0, calm = 0;             // step halving carried from step to step
+  std::vector<RodContact> contacts;                         // of the last step
+  std::vector<RodContact> remembered;                       // the contact solver's warm start
+  bool first_trial_accepted = true;                         // the stepper's choice for the next step's first trial
+  int split = 0, calm = 0;                                  // step halving carried from step to step
   SimulationTotals totals;
   double first_reached = -1.0;
   Eigen::Vector3d previous_tip = Eigen::Vector3d::Zero();

@@ -60,7 +60,8 @@ class Reader {
   std::size_t count() {
     const std::int64_t n = integer();
     // Every counted item takes at least 8 bytes: a larger count is corrupt data, not an allocation to try.
-    if (n < 0 || static_cast<std::size_t>(n) > (in_.size() - at_) / 8) throw std::invalid_argument("the state is corrupt");
+    if (n < 0 || static_cast<std::size_t>(n) > (in_.size() - at_) / 8)
+      throw std::invalid_argument("the state is corrupt");
     return static_cast<std::size_t>(n);
   }
   Eigen::Vector3d vector() {

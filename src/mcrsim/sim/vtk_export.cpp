@@ -28,7 +28,8 @@ std::string number(double v) { return fmt::format("{}", v); }
 
 void write_vectors(std::ofstream& out, const std::string& attributes, const std::vector<Eigen::Vector3d>& v) {
   out << "        <DataArray type=\"Float64\"" << attributes << " NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const Eigen::Vector3d& p : v) out << "          " << number(p.x()) << " " << number(p.y()) << " " << number(p.z()) << "\n";
+  for (const Eigen::Vector3d& p : v)
+    out << "          " << number(p.x()) << " " << number(p.y()) << " " << number(p.z()) << "\n";
   out << "        </DataArray>\n";
 }
 
@@ -63,13 +64,14 @@ std::vector<ShapeFrame> read_shapes_csv(const std::filesystem::path& file) {
     }
     ShapeFrame& f = frames.back();
     if (node != static_cast<long>(f.position.size())) {
-      throw InputError(file.string(), "line " + std::to_string(csv.lines[static_cast<std::size_t>(r)]) + ", column node",
+      throw InputError(file.string(),
+                       "line " + std::to_string(csv.lines[static_cast<std::size_t>(r)]) + ", column node",
                        "expected node " + std::to_string(f.position.size()) + " of step " + std::to_string(step) +
                            " (nodes in order from 0)");
     }
     f.position.emplace_back(csv.values(r, cx), csv.values(r, cy), csv.values(r, cz));
-    f.orientation.emplace_back(Eigen::Quaterniond(csv.values(r, qw), csv.values(r, qx), csv.values(r, qy),
-                                                  csv.values(r, qz)).normalized());
+    f.orientation.emplace_back(
+        Eigen::Quaterniond(csv.values(r, qw), csv.values(r, qx), csv.values(r, qy), csv.values(r, qz)).normalized());
   }
   if (frames.empty()) throw InputError(file.string(), "", "expected at least one recorded shape");
   return frames;
@@ -99,7 +101,8 @@ void write_shape_vtp(const std::filesystem::path& file, const ShapeFrame& frame)
   write_vectors(out, " Name=\"tangent\"", tangent);
   out << "        <DataArray type=\"Float64\" Name=\"orientation\" NumberOfComponents=\"4\" format=\"ascii\">\n";
   for (const Eigen::Quaterniond& q : frame.orientation) {
-    out << "          " << number(q.x()) << " " << number(q.y()) << " " << number(q.z()) << " " << number(q.w()) << "\n";
+    out << "          " << number(q.x()) << " " << number(q.y()) << " " << number(q.z()) << " " << number(q.w())
+        << "\n";
   }
   out << "        </DataArray>\n      </PointData>\n      <Points>\n";
   write_vectors(out, "", frame.position);

@@ -16,7 +16,7 @@ namespace mcrsim {
 // The instrument's nodes at one recorded step, proximal to distal.
 struct ShapeFrame {
   long step = 0;
-  double time = 0.0;  // s
+  double time = 0.0;                            // s
   std::vector<Eigen::Vector3d> position;        // m
   std::vector<Eigen::Quaterniond> orientation;  // node frames; the tangent is the local x axis
 };

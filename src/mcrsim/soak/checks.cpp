@@ -60,7 +60,8 @@ std::optional<std::string> coulomb_violation(const RodContact& contact, double f
   const Eigen::Vector3d n = contact.normal.normalized();
   const double normal = contact.force.dot(n);
   const double tangential = (contact.force - normal * n).norm();
-  const double bound = friction * std::max(normal, 0.0) * (1.0 + tolerances.coulomb) + tolerances.rounding * contact.force.norm();
+  const double bound =
+      friction * std::max(normal, 0.0) * (1.0 + tolerances.coulomb) + tolerances.rounding * contact.force.norm();
   if (tangential <= bound) return std::nullopt;
   std::ostringstream s;
   s << "contact on element " << contact.segment << " at " << vector_text(contact.point) << " m: |f_t| = " << tangential
@@ -76,8 +77,8 @@ std::optional<std::string> complementarity_violation(const RodContact& contact, 
   const double slack = tolerances.rounding * contact.force.norm();
   std::ostringstream s;
   if (normal < -slack) {
-    s << "contact on element " << contact.segment << " at " << vector_text(contact.point) << " m pulls: f . n = " << normal
-      << " N";
+    s << "contact on element " << contact.segment << " at " << vector_text(contact.point)
+      << " m pulls: f . n = " << normal << " N";
     return s.str();
   }
   if (std::abs(contact.normal_force - normal) > slack + 1e-15) {
@@ -91,8 +92,8 @@ std::optional<std::string> complementarity_violation(const RodContact& contact, 
 std::optional<std::string> non_finite(const RodState& state, const std::vector<RodContact>& contacts) {
   for (int i = 0; i < state.nodes(); ++i) {
     const auto n = static_cast<std::size_t>(i);
-    if (!state.position[n].allFinite() || !state.orientation[n].coeffs().allFinite() || !state.velocity[n].allFinite() ||
-        !state.angular_velocity[n].allFinite()) {
+    if (!state.position[n].allFinite() || !state.orientation[n].coeffs().allFinite() ||
+        !state.velocity[n].allFinite() || !state.angular_velocity[n].allFinite()) {
       return "node " + std::to_string(i) + " has a non-finite state";
     }
   }

@@ -44,7 +44,8 @@ class Findings {
 };
 
 // The per-step invariants on the simulation's current state.
-void check_state(const Simulation& sim, const SceneSlot& slot, const EpisodeSettings& settings, long step, Findings& findings) {
+void check_state(const Simulation& sim, const SceneSlot& slot, const EpisodeSettings& settings, long step,
+                 Findings& findings) {
   const double t = sim.time();
   if (const auto bad = non_finite(sim.state(), sim.contacts())) findings.add("non_finite", t, step, *bad);
   if (slot.walls) {
@@ -99,8 +100,9 @@ EpisodeResult run_episode(const SceneSlot& slot, long index, std::uint64_t seed,
   random.next();  // the slot was drawn from the same seed; the inputs come after it
   write_inputs_csv(random_inputs(random, settings.duration, settings.ranges), folder / "inputs.csv");
   write_text(folder / "replay.sh", "#!/bin/sh\n# Replays soak episode " + std::to_string(index) + " (seed " +
-                                       std::to_string(seed) + ", scene " + slot.name + ").\ncd \"$(dirname \"$0\")\" && " +
-                                       "${MCRSIM:-mcrsim}" + replay_command(settings.duration).substr(6) + "\n");
+                                       std::to_string(seed) + ", scene " + slot.name +
+                                       ").\ncd \"$(dirname \"$0\")\" && " + "${MCRSIM:-mcrsim}" +
+                                       replay_command(settings.duration).substr(6) + "\n");
 
   // 2. The simulation, from those files as `mcrsim run` reads them.
   Findings findings;
@@ -120,8 +122,8 @@ EpisodeResult run_episode(const SceneSlot& slot, long index, std::uint64_t seed,
       result.contact_records += static_cast<long>(sim->contacts().size());
       if (wall() > settings.budget) {
         std::ostringstream s;
-        s << "still running after " << wall() << " s of wall time at t = " << sim->time() << " s (step " << step << " of "
-          << steps << ")";
+        s << "still running after " << wall() << " s of wall time at t = " << sim->time() << " s (step " << step
+          << " of " << steps << ")";
         findings.add("hang", sim->time(), step, s.str());
         break;
       }
@@ -129,7 +131,8 @@ EpisodeResult run_episode(const SceneSlot& slot, long index, std::uint64_t seed,
   } catch (const InputError& e) {
     findings.add("input_error", sim ? sim->time() : 0.0, step, e.what());
   } catch (const SimulationError& e) {
-    findings.add("simulation_error", sim ? sim->time() : 0.0, step, e.what() + (sim ? stop_diagnosis(*sim) : std::string()));
+    findings.add("simulation_error", sim ? sim->time() : 0.0, step,
+                 e.what() + (sim ? stop_diagnosis(*sim) : std::string()));
   } catch (const std::exception& e) {
     findings.add("exception", sim ? sim->time() : 0.0, step, e.what());
   }

@@ -17,9 +17,9 @@ namespace mcrsim::soak {
 
 // A scene episodes are drawn over, prepared once per soak run.
 struct SceneSlot {
-  std::string name;         // file stem of a shipped scene, or random_vessel_K
-  std::string description;  // one line
-  std::string yaml;         // the scene file's text: no inputs key, file paths absolute or beside it
+  std::string name;                 // file stem of a shipped scene, or random_vessel_K
+  std::string description;          // one line
+  std::string yaml;                 // the scene file's text: no inputs key, file paths absolute or beside it
   std::filesystem::path mesh_file;  // a random vessel's STL, written beside every episode's scene.yaml
   std::shared_ptr<const anatomy::Anatomy> anatomy;  // the scene's task anatomy, generated once (may be null)
   std::shared_ptr<const CollisionMesh> walls;       // every environment mesh, for the escape check (null: none)
@@ -33,8 +33,8 @@ enum class Injection {
 };
 
 struct EpisodeSettings {
-  double duration = 10.0;    // simulated s
-  double budget = 120.0;     // wall-clock s; beyond it the episode is stopped and reported as a hang
+  double duration = 10.0;  // simulated s
+  double budget = 120.0;   // wall-clock s; beyond it the episode is stopped and reported as a hang
   InputRanges ranges;
   CheckTolerances tolerances;
   Injection injection = Injection::none;
@@ -42,7 +42,8 @@ struct EpisodeSettings {
 
 // One kind of failure seen in an episode: when first, what, and how many steps (or records) showed it.
 struct Finding {
-  std::string kind;  // input_error, simulation_error, exception, non_finite, hang, wall_escape, coulomb, complementarity
+  std::string
+      kind;  // input_error, simulation_error, exception, non_finite, hang, wall_escape, coulomb, complementarity
   double time = 0.0;  // s, simulated, of the first occurrence
   long step = 0;
   std::string message;
@@ -53,14 +54,14 @@ struct EpisodeResult {
   long index = 0;
   std::uint64_t seed = 0;
   std::string scene;
-  double duration = 0.0;        // planned, s
+  double duration = 0.0;  // planned, s
   long steps = 0;
   double simulated_time = 0.0;  // s
   double wall_time = 0.0;       // s
   long contact_records = 0;
-  double max_contact_force = 0.0;  // N
+  double max_contact_force = 0.0;                       // N
   Eigen::Vector3d final_tip = Eigen::Vector3d::Zero();  // m, where the last step left the tip
-  long workspace_warnings = 0;     // field evaluations outside the eMNS's calibrated workspace
+  long workspace_warnings = 0;                          // field evaluations outside the eMNS's calibrated workspace
   std::vector<Finding> findings;
   std::filesystem::path reproducer;  // folder, when the episode failed
   bool failed() const { return !findings.empty(); }

@@ -53,7 +53,7 @@ std::vector<InputRow> random_inputs(Random& random, double duration, const Input
       InputRow reversed = row;
       reversed.t = t + 0.01;
       reversed.insertion_speed = row.insertion_speed > 0.0 ? -std::min(row.insertion_speed, -ranges.min_speed)
-                                                            : std::min(-row.insertion_speed, ranges.max_speed);
+                                                           : std::min(-row.insertion_speed, ranges.max_speed);
       rows.push_back(reversed);
     }
     t = next;

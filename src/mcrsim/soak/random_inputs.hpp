@@ -12,12 +12,12 @@ namespace mcrsim::soak {
 class Random {
  public:
   explicit Random(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next();                       // splitmix64
-  double uniform();                           // [0, 1)
-  double uniform(double lo, double hi);       // [lo, hi)
-  int below(int n);                           // 0 .. n-1
+  std::uint64_t next();                  // splitmix64
+  double uniform();                      // [0, 1)
+  double uniform(double lo, double hi);  // [lo, hi)
+  int below(int n);                      // 0 .. n-1
   bool chance(double p) { return uniform() < p; }
-  Eigen::Vector3d direction();                // uniform on the unit sphere
+  Eigen::Vector3d direction();  // uniform on the unit sphere
 
  private:
   std::uint64_t state_;
@@ -27,14 +27,14 @@ class Random {
 std::uint64_t episode_seed(std::uint64_t seed, long index);
 
 struct InputRanges {
-  double max_field = 0.025;     // T, magnitude drawn uniformly in [0, max_field], direction uniform on the sphere
-  double min_speed = -0.02;     // m/s (retraction)
-  double max_speed = 0.05;      // m/s
-  double min_spacing = 0.25;    // s between rows
+  double max_field = 0.025;   // T, magnitude drawn uniformly in [0, max_field], direction uniform on the sphere
+  double min_speed = -0.02;   // m/s (retraction)
+  double max_speed = 0.05;    // m/s
+  double min_spacing = 0.25;  // s between rows
   double max_spacing = 1.0;
-  double stall = 0.2;           // probability that a row stops the advancer
-  double retraction = 0.25;     // probability that a (non-stalled) row retracts
-  double reversal = 0.15;       // probability that a row is followed 10 ms later by the opposite speed
+  double stall = 0.2;        // probability that a row stops the advancer
+  double retraction = 0.25;  // probability that a (non-stalled) row retracts
+  double reversal = 0.15;    // probability that a row is followed 10 ms later by the opposite speed
 };
 
 struct InputRow {

@@ -55,8 +55,8 @@ RandomVessel ica_like(Random& random) {
   RandomVessel v;
   const double r0 = random.uniform(2.0, 2.5) * mm, r1 = random.uniform(1.75, 2.0) * mm;
   const int count = 8 + random.below(5);
-  const anatomy::Centerline ica("ICA", tortuous_path(random, count, 7 * mm, 10 * mm, 50.0 * std::numbers::pi / 180.0, r0, r1),
-                                kSpacing);
+  const anatomy::Centerline ica(
+      "ICA", tortuous_path(random, count, 7 * mm, 10 * mm, 50.0 * std::numbers::pi / 180.0, r0, r1), kSpacing);
   std::vector<anatomy::ImplicitPtr> parts{anatomy::tube(ica)};
   std::ostringstream d;
   d << "ICA-like, diameter " << 2e3 * r0 << " -> " << 2e3 * r1 << " mm, " << 1e3 * ica.length() << " mm long";

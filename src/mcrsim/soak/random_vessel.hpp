@@ -10,11 +10,11 @@
 namespace mcrsim::soak {
 
 struct RandomVessel {
-  anatomy::Anatomy anatomy;   // closed mesh with normals into the lumen, the centerlines, the entry pose
-  std::string preset;         // the Table I instrument preset sized for it
-  double insertion = 0.01;    // inserted length at t = 0, m
+  anatomy::Anatomy anatomy;      // closed mesh with normals into the lumen, the centerlines, the entry pose
+  std::string preset;            // the Table I instrument preset sized for it
+  double insertion = 0.01;       // inserted length at t = 0, m
   double alarm_distance = 1e-3;  // m
-  std::string description;    // one line: kind and the drawn dimensions
+  std::string description;       // one line: kind and the drawn dimensions
 };
 
 RandomVessel random_vessel(Random& random);

@@ -16,10 +16,10 @@ namespace mcrsim::soak {
 struct SoakSettings {
   long episodes = 100;
   std::uint64_t seed = 1;
-  int jobs = 0;                 // 0: every hardware thread
-  int random_vessels = 4;       // random vessels drawn for the run (each a scene slot beside the shipped ones)
+  int jobs = 0;            // 0: every hardware thread
+  int random_vessels = 4;  // random vessels drawn for the run (each a scene slot beside the shipped ones)
   std::filesystem::path scenes = "scenes";  // shipped scenes: every *.yaml in this folder
-  std::string only;             // keep only the slots whose name contains one of these, comma-separated (empty: all)
+  std::string only;  // keep only the slots whose name contains one of these, comma-separated (empty: all)
   std::filesystem::path out = "soak";
   EpisodeSettings episode;
 };
@@ -30,9 +30,9 @@ struct SoakReport {
   std::vector<EpisodeResult> episodes;  // in episode order
   double wall_time = 0.0;               // s
   long failed() const;
-  nlohmann::json to_json() const;       // without wall times when `timings` is false (for comparisons)
+  nlohmann::json to_json() const;  // without wall times when `timings` is false (for comparisons)
   nlohmann::json to_json(bool timings) const;
-  std::string summary() const;          // counts per kind and per scene, the failed episodes' seeds
+  std::string summary() const;  // counts per kind and per scene, the failed episodes' seeds
 };
 
 // Called after each episode with the episodes done and failed so far.

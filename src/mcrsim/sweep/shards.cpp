@@ -59,7 +59,7 @@ struct ShardTable {
   std::filesystem::path file;
   int shard = 0;
   int shards = 0;
-  std::string header;                      // without the design column
+  std::string header;                       // without the design column
   std::map<std::size_t, std::string> rows;  // design index -> the row without it
   std::size_t folder_column = 0;
 };
@@ -70,7 +70,8 @@ ShardTable read_shard_table(const std::filesystem::path& file, int shard, int sh
   if (!in) throw InputError(file.string(), "", "a readable shard table");
   std::string line;
   if (!std::getline(in, line) || line.rfind("design,", 0) != 0) {
-    throw InputError(file.string(), "design", "a header that starts with the column 'design' (a table of sweep --shard)");
+    throw InputError(file.string(), "design",
+                     "a header that starts with the column 'design' (a table of sweep --shard)");
   }
   t.header = line.substr(7);
   const std::vector<std::string> columns = split_csv_line(t.header);
@@ -83,7 +84,8 @@ ShardTable read_shard_table(const std::filesystem::path& file, int shard, int sh
     const std::string index = line.substr(0, comma);
     if (comma == std::string::npos || index.empty() || index.find_first_not_of("0123456789") != std::string::npos ||
         index.size() > 9) {
-      throw InputError(file.string(), fmt::format("line {}", number), "a design index (a whole number) in the first column");
+      throw InputError(file.string(), fmt::format("line {}", number),
+                       "a design index (a whole number) in the first column");
     }
     const auto k = static_cast<std::size_t>(std::stoul(index));
     if (static_cast<int>(k % static_cast<std::size_t>(shards)) != shard - 1) {
@@ -131,7 +133,8 @@ std::size_t merge_sweep_shards(const std::vector<std::filesystem::path>& folders
       const int n = std::stoi(m[2].str());
       if (shards == 0) shards = n;
       if (n != shards || k < 1 || k > n) {
-        throw InputError(file.string(), "", fmt::format("shard K of {} with 1 <= K <= {}, as the first table found", shards, shards));
+        throw InputError(file.string(), "",
+                         fmt::format("shard K of {} with 1 <= K <= {}, as the first table found", shards, shards));
       }
       if (const auto [it, inserted] = seen.emplace(k, file); !inserted) {
         throw InputError(file.string(), "", fmt::format("shard {} once (also in {})", k, it->second.string()));
@@ -139,7 +142,8 @@ std::size_t merge_sweep_shards(const std::vector<std::filesystem::path>& folders
       tables.push_back(read_shard_table(file, k, n));
     }
   }
-  if (tables.empty()) throw InputError(folders.front().string(), "", "sweep-shard-K-of-N.csv tables (from sweep --shard K/N)");
+  if (tables.empty())
+    throw InputError(folders.front().string(), "", "sweep-shard-K-of-N.csv tables (from sweep --shard K/N)");
   std::string missing;
   for (int k = 1; k <= shards; ++k) {
     if (seen.count(k) == 0) missing += fmt::format("{}{}", missing.empty() ? "" : ", ", k);
@@ -151,7 +155,8 @@ std::size_t merge_sweep_shards(const std::vector<std::filesystem::path>& folders
   std::map<std::size_t, std::pair<std::string, const ShardTable*>> rows;
   for (const ShardTable& t : tables) {
     if (t.header != tables.front().header) {
-      throw InputError(t.file.string(), "header", "the columns of " + tables.front().file.string() + " (the same sweep)");
+      throw InputError(t.file.string(), "header",
+                       "the columns of " + tables.front().file.string() + " (the same sweep)");
     }
     for (const auto& [k, row] : t.rows) rows.emplace(k, std::make_pair(row, &t));
   }

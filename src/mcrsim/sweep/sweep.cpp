@@ -97,8 +97,9 @@ SweepParameter parse_sweep_parameter(const std::string& text) {
     if (c == ',' && depth == 0) {
       const std::size_t first = current.find_first_not_of(' ');
       if (first == std::string::npos) {
-        throw InputError("--set", p.path, "expected a comma-separated list of values without empty entries, got '" +
-                                              text.substr(eq + 1) + "'");
+        throw InputError(
+            "--set", p.path,
+            "expected a comma-separated list of values without empty entries, got '" + text.substr(eq + 1) + "'");
       }
       p.values.push_back(current.substr(first, current.find_last_not_of(' ') - first + 1));
       current.clear();
@@ -134,8 +135,8 @@ std::vector<SweepDesign> sweep_designs(const std::vector<SweepParameter>& parame
   std::set<std::string> folders;
   for (const SweepDesign& d : designs) {
     if (!folders.insert(d.folder).second) {
-      throw InputError("--set", describe_design(d), "expected values that give distinct folder names ('" + d.folder +
-                                                        "' would hold two designs)");
+      throw InputError("--set", describe_design(d),
+                       "expected values that give distinct folder names ('" + d.folder + "' would hold two designs)");
     }
   }
   return designs;
@@ -153,7 +154,8 @@ struct PreparedSweep {
 
 PreparedSweep prepare_sweep(const SweepOptions& options) {
   if (options.jobs < 1) throw InputError("--jobs", "jobs", "expected at least 1 worker thread");
-  if (options.shards < 0 || options.shard < 0 || options.shard > options.shards || (options.shards > 0 && options.shard < 1)) {
+  if (options.shards < 0 || options.shard < 0 || options.shard > options.shards ||
+      (options.shards > 0 && options.shard < 1)) {
     throw InputError("--shard", std::to_string(options.shard) + "/" + std::to_string(options.shards),
                      "expected K/N with 1 <= K <= N");
   }
@@ -325,8 +327,8 @@ std::vector<SweepRow> run_sweep(const cluster::Session& session, const SweepOpti
     return static_cast<std::size_t>(cluster::Reader(input).get<std::uint64_t>());
   };
   if (session.rank() != 0) {
-    cluster::serve(session, [&](const cluster::Bytes& input) { return run_design_elsewhere(p, design_of(input)); },
-                   options.jobs);
+    cluster::serve(
+        session, [&](const cluster::Bytes& input) { return run_design_elsewhere(p, design_of(input)); }, options.jobs);
     return {};
   }
 
@@ -372,9 +374,9 @@ void write_sweep_table(const std::filesystem::path& file, const std::vector<Swee
     const RunResult& r = row.result;
     const double angle = std::atan2(r.tip_direction.cross(base_axis).norm(), r.tip_direction.dot(base_axis));
     out << fmt::format("{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{},{:.6f},{:.6f},{:.1f},",
-                       r.finished() ? "finished" : "failed", r.tip_position.x(), r.tip_position.y(),
-                       r.tip_position.z(), r.tip_direction.x(), r.tip_direction.y(), r.tip_direction.z(), angle,
-                       r.tip_path_length, r.steps, r.simulated_time, r.wall_time, r.steps_per_second);
+                       r.finished() ? "finished" : "failed", r.tip_position.x(), r.tip_position.y(), r.tip_position.z(),
+                       r.tip_direction.x(), r.tip_direction.y(), r.tip_direction.z(), angle, r.tip_path_length, r.steps,
+                       r.simulated_time, r.wall_time, r.steps_per_second);
     const bool reached_ever = r.has_target && r.first_reached_time >= 0.0;
     out << (r.has_target ? (r.target_reached ? "true" : "false") : "") << ","
         << (reached_ever ? fmt::format("{:.6f}", r.first_reached_time) : std::string()) << ","
@@ -403,7 +405,8 @@ std::string plot_sweep(const std::filesystem::path& out) {
   const int spawn_error = posix_spawnp(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (spawn_error != 0) {
-    return "cannot run " + python + " (" + std::strerror(spawn_error) + "); install python3-matplotlib to draw sweep.png";
+    return "cannot run " + python + " (" + std::strerror(spawn_error) +
+           "); install python3-matplotlib to draw sweep.png";
   }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {

@@ -25,8 +25,8 @@ struct TrackerOptions {
   std::optional<cv::Rect> crop;  // search region in full-frame pixels
   HsvRange green{{40, 80, 60}, {85, 255, 255}};
   HsvRange blue{{100, 80, 60}, {135, 255, 255}};
-  PixelMapping mapping;          // full-frame pixels <-> phantom frame
-  double fps = 0.0;              // frame rate; 0: the video's own (an image folder: 25)
+  PixelMapping mapping;              // full-frame pixels <-> phantom frame
+  double fps = 0.0;                  // frame rate; 0: the video's own (an image folder: 25)
   double min_pair_distance = 5e-3;   // m between the marker centres
   double max_pair_distance = 20e-3;  // m
   int min_blob_area = 4;             // px; smaller blobs are noise
@@ -43,8 +43,8 @@ struct MarkerPair {
 std::optional<MarkerPair> detect_markers(const cv::Mat& frame_bgr, const TrackerOptions& options);
 
 struct TrackedTip {
-  double time = 0.0;   // s, frame index / fps
-  double x = 0.0;      // m, phantom frame
+  double time = 0.0;  // s, frame index / fps
+  double x = 0.0;     // m, phantom frame
   double y = 0.0;
   double angle = 0.0;  // rad from +y towards +x
 };

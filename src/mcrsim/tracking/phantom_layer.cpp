@@ -6,7 +6,6 @@
 #include <limits>
 #include <utility>
 
-
 namespace mcrsim::tracking {
 namespace {
 

@@ -11,8 +11,8 @@
 namespace mcrsim::tracking {
 
 const InstrumentShape& RunRecording::nearest(double time) const {
-  const auto later = std::lower_bound(steps.begin(), steps.end(), time,
-                                      [](const InstrumentShape& s, double t) { return s.time < t; });
+  const auto later =
+      std::lower_bound(steps.begin(), steps.end(), time, [](const InstrumentShape& s, double t) { return s.time < t; });
   if (later == steps.begin()) return steps.front();
   if (later == steps.end()) return steps.back();
   const auto earlier = std::prev(later);

@@ -11,8 +11,8 @@
 namespace mcrsim::tracking {
 
 struct InstrumentShape {
-  double time = 0.0;                        // s
-  std::vector<Eigen::Vector3d> nodes;       // m, proximal to distal
+  double time = 0.0;                   // s
+  std::vector<Eigen::Vector3d> nodes;  // m, proximal to distal
   Eigen::Vector3d tip_position = Eigen::Vector3d::Zero();
   Eigen::Quaterniond tip_orientation = Eigen::Quaterniond::Identity();  // tip direction = local x
 

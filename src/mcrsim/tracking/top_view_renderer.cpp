@@ -30,7 +30,8 @@ int line_width(double pixels) { return std::max(1, static_cast<int>(std::lround(
 
 bool is_video_path(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext == ".avi" || ext == ".mp4" || ext == ".mkv" || ext == ".mov";
 }
 
@@ -44,8 +45,8 @@ cv::Mat render_top_view(const InstrumentShape& shape, const RenderOptions& optio
   polyline.reserve(shape.nodes.size());
   for (const auto& node : shape.nodes) polyline.push_back(fixed(map.to_pixel(node.head<2>())));
   if (polyline.size() >= 2) {
-    cv::polylines(frame, polyline, false, style.instrument, line_width(style.outer_diameter * map.scale),
-                  cv::LINE_AA, kShift);
+    cv::polylines(frame, polyline, false, style.instrument, line_width(style.outer_diameter * map.scale), cv::LINE_AA,
+                  kShift);
   }
 
   const Eigen::Vector2d tip = shape.tip_position.head<2>();

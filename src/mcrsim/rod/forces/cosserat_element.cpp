@@ -11,8 +11,8 @@ namespace mcrsim {
 namespace {
 
 // The element's four 6x6 blocks, each from its four 3x3 blocks, into `out` (added, or written, see ElementBlocks).
-MCRSIM_ALWAYS_INLINE void put(const ElementBlocks& out, const lanes::M3 (&aa)[4], const lanes::M3 (&ab)[4], const lanes::M3 (&ba)[4],
-         const lanes::M3 (&bb)[4]) {
+MCRSIM_ALWAYS_INLINE void put(const ElementBlocks& out, const lanes::M3 (&aa)[4], const lanes::M3 (&ab)[4],
+                              const lanes::M3 (&ba)[4], const lanes::M3 (&bb)[4]) {
   lanes::add_blocks(*out.aa, aa[0], aa[1], aa[2], aa[3]);
   if (out.overwrite) {
     lanes::set_blocks(*out.ab, ab[0], ab[1], ab[2], ab[3]);
@@ -29,13 +29,12 @@ MCRSIM_ALWAYS_INLINE void put(const ElementBlocks& out, const lanes::M3 (&aa)[4]
 
 using Eigen::Vector3d;
 
-
-
 // Flattened: relative_rotation() is inlined into one body. The arithmetic is in four-lane 3-vectors and 3x3 blocks
 // (lanes.hpp): one register per vector or column.
 MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quaternion<double>& qa, const Vector3d& xb,
-                            const Eigen::Quaternion<double>& qb, const ElementProperties& element, Vector6d& ga,
-                            Vector6d& gb, const ElementBlocks* full, const ElementBlocks* material) {
+                                          const Eigen::Quaternion<double>& qb, const ElementProperties& element,
+                                          Vector6d& ga, Vector6d& gb, const ElementBlocks* full,
+                                          const ElementBlocks* material) {
   using namespace lanes;
   const double L = element.rest_length;
   const double inv_L = 1.0 / L;
@@ -47,7 +46,7 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
   const so3::LogJacobianCoefficients& coef = relative.coef;
   const Lanes4 psi = load3(relative.psi);
   const Lanes4 Kl = load3(element.bend_twist_stiffness) * inv_L;  // diagonal of K / L
-  const Lanes4 moment = Kl * psi;                              // K kappa
+  const Lanes4 moment = Kl * psi;                                 // K kappa
   const Lanes4 psi_x_m = cross(psi, moment);
   const Lanes4 w = cross(psi, psi_x_m);
   // J_r^{-T} m and J_l^{-T} m: the moment pulled back onto each node's rotation increment.
@@ -80,7 +79,7 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
 
   // 4. Tangent of the stretch-shear part: material part L B^T C B (the same in both tangents), with
   // d gamma / d(x_a, delta_a, x_b, delta_b) = [-P^T/L, hat(wa)/2, P^T/L, hat(wb)/2] and hat(w)^T = -hat(w).
-  const M3 P_L = inv_L * P;              // (dgamma/dx_b)^T
+  const M3 P_L = inv_L * P;                   // (dgamma/dx_b)^T
   const M3 CP = scale_rows(C, transpose(P));  // L C dgamma/dx_b
   const M3 Ba = hat(0.5 * wa);
   const M3 Bb = hat(0.5 * wb);

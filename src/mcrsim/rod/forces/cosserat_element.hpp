@@ -113,7 +113,7 @@ struct ElementBlocks {
 // The same element, accumulated in place (the assembly kernel): adds the gradient to ga and gb, the exact
 // tangent to `full` and the material tangent to `material` when they are given; returns the energy.
 double add_cosserat_element(const Eigen::Vector3d& xa, const Eigen::Quaterniond& qa, const Eigen::Vector3d& xb,
-                            const Eigen::Quaterniond& qb, const ElementProperties& element, Vector6d& ga,
-                            Vector6d& gb, const ElementBlocks* full, const ElementBlocks* material);
+                            const Eigen::Quaterniond& qb, const ElementProperties& element, Vector6d& ga, Vector6d& gb,
+                            const ElementBlocks* full, const ElementBlocks* material);
 
 }  // namespace mcrsim

@@ -68,9 +68,9 @@ ElementForces cosserat_element_reference(const Vector3d& xa, const Eigen::Quater
     //   dJ_l^{-T} m / dpsi = -hat(m) / 2 + (the same even part),
     // chained through d psi = B_psi dq.
     const so3::LogJacobianCoefficients coef = so3::log_jacobian_coefficients(psi.norm());
-    const Matrix3d even = coef.c * (psi.dot(moment) * Matrix3d::Identity() + psi * moment.transpose() -
-                                    2.0 * moment * psi.transpose()) +
-                          coef.dc_over_theta * (hat(psi) * hat(psi) * moment) * psi.transpose();
+    const Matrix3d even =
+        coef.c * (psi.dot(moment) * Matrix3d::Identity() + psi * moment.transpose() - 2.0 * moment * psi.transpose()) +
+        coef.dc_over_theta * (hat(psi) * hat(psi) * moment) * psi.transpose();
     const Matrix3d dFr = 0.5 * hat(moment) + even;   // d(J_r^{-T} m)/d psi
     const Matrix3d dFl = -0.5 * hat(moment) + even;  // d(J_l^{-T} m)/d psi
     const Eigen::Matrix<double, 3, 12> Bpsi = B.topRows<3>();
