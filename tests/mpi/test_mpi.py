@@ -88,9 +88,12 @@ def mpi_environment():
     env = dict(os.environ)
     # Containers often forbid the cross-memory attach that the shared-memory transport tries first.
     env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
-    # In a sanitized build, leave Open MPI's own start-up allocations out of the leak report.
-    suppressions = f"suppressions={Path(__file__).with_name('lsan.supp')}"
-    env["LSAN_OPTIONS"] = f"{env['LSAN_OPTIONS']}:{suppressions}" if env.get("LSAN_OPTIONS") else suppressions
+    # In a sanitized build, leak checking is off under mpirun: Open MPI's components (loaded with dlopen and
+    # unloaded before LeakSanitizer reports) keep start-up allocations that it can only show as "unknown module",
+    # so no suppression can name them. Address and undefined-behaviour checks stay on; the same sweeps and fits
+    # run leak-checked without MPI in test_sweep and test_identify.
+    asan = env.get("ASAN_OPTIONS", "")
+    env["ASAN_OPTIONS"] = f"{asan}:detect_leaks=0" if asan else "detect_leaks=0"
     return env
 
 

@@ -25,17 +25,19 @@ TEST(Protocol, CommandWithBothKeys) {
 }
 
 TEST(Protocol, CommandKeysMayBeLeftOut) {
-  const auto& speed_only = as<CommandMessage>(parse_client_message(R"({"type":"command","insertion_speed":-0.01})"));
+  const CommandMessage speed_only =
+      as<CommandMessage>(parse_client_message(R"({"type":"command","insertion_speed":-0.01})"));
   EXPECT_FALSE(speed_only.field);
   EXPECT_EQ(*speed_only.insertion_speed, -0.01);
-  const auto& field_only = as<CommandMessage>(parse_client_message(R"({"type":"command","field":[0,0,0.02]})"));
+  const CommandMessage field_only =
+      as<CommandMessage>(parse_client_message(R"({"type":"command","field":[0,0,0.02]})"));
   EXPECT_FALSE(field_only.insertion_speed);
   EXPECT_EQ(*field_only.field, Eigen::Vector3d(0, 0, 0.02));
 }
 
 TEST(Protocol, NegativeZeroBecomesPositiveZero) {
   // An inputs file written from the command and read back must give the same bits.
-  const auto& c =
+  const CommandMessage c =
       as<CommandMessage>(parse_client_message(R"({"type":"command","field":[-0.0,0.01,-0.0],"insertion_speed":-0.0})"));
   EXPECT_FALSE(std::signbit(c.field->x()));
   EXPECT_FALSE(std::signbit(c.field->z()));
