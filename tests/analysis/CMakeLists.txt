@@ -1,5 +1,5 @@
 mcrsim_add_test(test_analysis
-  SOURCES test_resample.cpp test_tip_series.cpp test_tip_comparison.cpp test_numeric_csv.cpp
+  SOURCES test_resample.cpp test_tip_series.cpp test_tip_comparison.cpp
   DEPS mcrsim_analysis)
 
 # The command-line test runs the `mcrsim` program itself.

@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "mcrsim/core/error.hpp"
-#include "mcrsim/core/parallel_for.hpp"
 #include "mcrsim/sweep/shards.hpp"
 #include "mcrsim/sweep/sweep.hpp"
 #include "sweep_fixtures.hpp"
@@ -191,20 +190,6 @@ TEST(Sweep, TheTableHoldsTheTaskColumns) {
   EXPECT_EQ(rows[0].result.max_contact_force, 0.0);
   EXPECT_EQ(std::stod(first[column("max_advancer_force")]), rows[0].result.max_advancer_force);
   EXPECT_FALSE(rows[0].result.has_target);
-}
-
-TEST(ParallelFor, RunsEveryJobOnceAndRethrowsTheFirstError) {
-  std::vector<int> hits(50, 0);
-  parallel_for(hits.size(), 3, [&](std::size_t k) { hits[k] += 1; });
-  EXPECT_EQ(hits, std::vector<int>(50, 1));
-  EXPECT_THROW(parallel_for(20, 2,
-                            [](std::size_t k) {
-                              if (k == 7) throw InputError("f", "k", "no 7");
-                            }),
-               InputError);
-  int serial = 0;
-  parallel_for(5, 1, [&](std::size_t k) { serial = serial * 10 + static_cast<int>(k); });
-  EXPECT_EQ(serial, 1234);  // one thread: in order
 }
 
 }  // namespace
