@@ -65,12 +65,15 @@ void ThreadPool::run(int n, const std::function<void(int)>& job) {
 NavigationBatch::NavigationBatch(std::vector<std::unique_ptr<NavigationTask>> tasks, int threads)
     : tasks_(std::move(tasks)), pool_(std::max(1, std::min(threads, static_cast<int>(tasks_.size())))) {}
 
-std::vector<double> NavigationBatch::reset(const std::vector<std::optional<std::uint64_t>>& seeds) {
+std::vector<double> NavigationBatch::reset(const std::vector<std::optional<std::uint64_t>>& seeds,
+                                           const std::vector<std::optional<EpisodeParameters>>& parameters,
+                                           const std::optional<Randomization>& randomization) {
   const auto size = static_cast<std::size_t>(tasks_.front()->observation_size());
   std::vector<double> observations(tasks_.size() * size);
   pool_.run(this->size(), [&](int i) {
     const auto u = static_cast<std::size_t>(i);
-    tasks_[u]->reset(u < seeds.size() ? seeds[u] : std::nullopt);
+    tasks_[u]->reset(u < seeds.size() ? seeds[u] : std::nullopt, u < parameters.size() ? parameters[u] : std::nullopt,
+                     randomization);
     tasks_[u]->observe(observations.data() + u * size);
   });
   return observations;

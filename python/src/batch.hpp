@@ -53,8 +53,11 @@ class NavigationBatch {
   NavigationTask& task(int i) { return *tasks_[static_cast<std::size_t>(i)]; }
   int threads() const { return pool_.threads(); }
 
-  // Resets every task (task i with seed seeds[i] when given); returns the n observations.
-  std::vector<double> reset(const std::vector<std::optional<std::uint64_t>>& seeds);
+  // Resets every task (task i with seed seeds[i] when given, and parameters[i] or `randomization` for this
+  // episode when given, as NavigationTask::reset); returns the n observations.
+  std::vector<double> reset(const std::vector<std::optional<std::uint64_t>>& seeds,
+                            const std::vector<std::optional<EpisodeParameters>>& parameters = {},
+                            const std::optional<Randomization>& randomization = std::nullopt);
   // Steps every task with its row of `actions` (n x 3); a task whose episode ended is reset at once.
   BatchStep step(const double* actions);
 

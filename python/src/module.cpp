@@ -14,6 +14,7 @@
 #include <string>
 
 #include "batch.hpp"
+#include "mcrsim/anatomy/dimensions.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/sim/autopilot.hpp"
 #include "mcrsim/sim/recorder.hpp"
@@ -346,14 +347,16 @@ PYBIND11_MODULE(_mcrsim, m) {
       .def_readwrite("remanence", &Randomization::remanence)
       .def_readwrite("field", &Randomization::field)
       .def_readwrite("friction_min", &Randomization::friction_min)
-      .def_readwrite("friction_max", &Randomization::friction_max);
+      .def_readwrite("friction_max", &Randomization::friction_max)
+      .def_readwrite("anatomy_variants", &Randomization::anatomy_variants);
 
   py::class_<EpisodeParameters>(m, "EpisodeParameters")
       .def(py::init<>())
       .def_readwrite("stiffness_scale", &EpisodeParameters::stiffness_scale)
       .def_readwrite("remanence_scale", &EpisodeParameters::remanence_scale)
       .def_readwrite("field_magnitude", &EpisodeParameters::field_magnitude)
-      .def_readwrite("friction", &EpisodeParameters::friction);
+      .def_readwrite("friction", &EpisodeParameters::friction)
+      .def_readwrite("anatomy_variant", &EpisodeParameters::anatomy_variant);
 
   py::class_<NavigationTask>(m, "NavigationTask")
       .def(py::init<SceneSource, NavigationSettings, Randomization>(), py::arg("source"), py::arg("settings"),
@@ -457,6 +460,15 @@ PYBIND11_MODULE(_mcrsim, m) {
                                }
                                return out;
                              })
+      .def_property_readonly("anatomy_dimensions",
+                             [](const NavigationTask& t) {
+                               const anatomy::Dimensions d = anatomy::dimension_variant(
+                                   t.anatomy().name, static_cast<std::uint64_t>(t.parameters().anatomy_variant));
+                               py::dict out;
+                               out["radius_scale"] = d.radius_scale;
+                               out["length_scale"] = d.length_scale;
+                               return out;
+                             })
       .def_property_readonly("path_progress", &NavigationTask::path_progress)
       .def_property_readonly("path_length", [](const NavigationTask& t) { return t.path().length(); })
       .def_property_readonly("field", [](const NavigationTask& t) { return vector3(t.field()); })
@@ -476,15 +488,20 @@ PYBIND11_MODULE(_mcrsim, m) {
       .def_property_readonly("size", &NavigationBatch::size)
       .def_property_readonly("threads", &NavigationBatch::threads)
       .def("task", &NavigationBatch::task, py::return_value_policy::reference_internal)
-      .def("reset",
-           [](NavigationBatch& b, const std::vector<std::optional<std::uint64_t>>& seeds) {
-             std::vector<double> obs;
-             {
-               const py::gil_scoped_release release;
-               obs = b.reset(seeds);
-             }
-             return observation_array(obs, b.size(), b.task(0).observation_size());
-           })
+      .def(
+          "reset",
+          [](NavigationBatch& b, const std::vector<std::optional<std::uint64_t>>& seeds,
+             const std::vector<std::optional<EpisodeParameters>>& parameters,
+             const std::optional<Randomization>& randomization) {
+            std::vector<double> obs;
+            {
+              const py::gil_scoped_release release;
+              obs = b.reset(seeds, parameters, randomization);
+            }
+            return observation_array(obs, b.size(), b.task(0).observation_size());
+          },
+          py::arg("seeds"), py::arg("parameters") = std::vector<std::optional<EpisodeParameters>>{},
+          py::arg("randomization") = std::nullopt)
       .def("step", [](NavigationBatch& b,
                       const py::array_t<double, py::array::c_style | py::array::forcecast>& actions) {
         if (actions.ndim() != 2 || actions.shape(0) != b.size() || actions.shape(1) != NavigationTask::kActionSize) {

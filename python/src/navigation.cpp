@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "mcrsim/anatomy/dimensions.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/sim/autopilot.hpp"
 
@@ -33,13 +34,13 @@ NavigationTask::NavigationTask(SceneSource source, NavigationSettings settings, 
   }
   if (settings_.target.empty()) settings_.target = scene.target;
   if (settings_.target.empty()) throw InputError(source_.label, "task.target", "a target (task.target, or target=...)");
-  anatomy_ = shared_anatomy(scene.anatomy);
-  target_ = find_target(*anatomy_, settings_.target, source_.label);
-  try {
-    path_ = target_path(*anatomy_, settings_.target);
-  } catch (const std::exception& e) {
-    throw InputError(source_.label, "target", std::string("a target the path can reach: ") + e.what());
+  anatomy_name_ = scene.anatomy;
+  if (randomization_.anatomy_variants > 0 && !anatomy::is_variable(anatomy_name_)) {
+    throw InputError(source_.label, "task.anatomy",
+                     "a vessel anatomy (aortic_arch, ica_aneurysm) for anatomy randomisation; '" + anatomy_name_ +
+                         "' is a machined phantom of fixed dimensions");
   }
+  use_anatomy(0);
   const double b0 = scene.initial_field.norm();
   nominal_.field_magnitude = settings_.field_magnitude > 0.0 ? settings_.field_magnitude : (b0 > 0.0 ? b0 : 0.02);
   nominal_.friction = scene.contact.friction;
@@ -50,7 +51,20 @@ NavigationTask::NavigationTask(SceneSource source, NavigationSettings settings, 
   build(nominal_);
 }
 
+void NavigationTask::use_anatomy(int variant) {
+  if (variant == anatomy_variant_) return;
+  anatomy_ = shared_anatomy(anatomy_name_, variant);
+  target_ = find_target(*anatomy_, settings_.target, source_.label);
+  try {
+    path_ = target_path(*anatomy_, settings_.target);
+  } catch (const std::exception& e) {
+    throw InputError(source_.label, "target", std::string("a target the path can reach: ") + e.what());
+  }
+  anatomy_variant_ = variant;
+}
+
 void NavigationTask::build(const EpisodeParameters& p) {
+  use_anatomy(p.anatomy_variant);
   Scene scene = parse(source_);
   for (SegmentSpec& s : scene.instrument.segments) s.young_modulus *= p.stiffness_scale;
   for (MagnetSpec& m : scene.instrument.magnets) m.remanence *= p.remanence_scale;
@@ -75,14 +89,25 @@ void NavigationTask::reset(std::optional<std::uint64_t> seed, std::optional<Epis
     seeded_ = true;
   }
   const Randomization& r = randomization ? *randomization : randomization_;
-  // Every reset draws four numbers, whether or not a range is open, so that episodes stay in step.
+  // Every reset draws five numbers, whether or not a range is open, so that episodes stay in step.
   EpisodeParameters p = nominal_;
   p.stiffness_scale = uniform(1.0 - r.stiffness, 1.0 + r.stiffness);
   p.remanence_scale = uniform(1.0 - r.remanence, 1.0 + r.remanence);
   p.field_magnitude = nominal_.field_magnitude * uniform(1.0 - r.field, 1.0 + r.field);
   const double f = uniform(0.0, 1.0);
   if (r.friction_min <= r.friction_max) p.friction = r.friction_min + f * (r.friction_max - r.friction_min);
+  const std::uint64_t pick = random_();
+  if (r.anatomy_variants > 0) {
+    if (!anatomy::is_variable(anatomy_name_)) {
+      throw std::invalid_argument("anatomy randomisation needs a vessel anatomy (aortic_arch, ica_aneurysm), not '" +
+                                  anatomy_name_ + "'");
+    }
+    p.anatomy_variant = 1 + static_cast<int>(pick % static_cast<std::uint64_t>(r.anatomy_variants));
+  }
   if (parameters) p = *parameters;
+  if (p.anatomy_variant < 0 || (p.anatomy_variant > 0 && !anatomy::is_variable(anatomy_name_))) {
+    throw std::invalid_argument("anatomy_variant: expected 0, or k > 0 for a vessel anatomy (aortic_arch, ica_aneurysm)");
+  }
   if (p.stiffness_scale <= 0.0 || p.remanence_scale < 0.0 || p.field_magnitude < 0.0 || p.field_magnitude > 1.0 ||
       p.friction < 0.0 || p.friction > 2.0 || !std::isfinite(p.stiffness_scale + p.remanence_scale + p.friction)) {
     throw std::invalid_argument(

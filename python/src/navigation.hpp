@@ -37,6 +37,7 @@ struct EpisodeParameters {
   double remanence_scale = 1.0;  // on every magnet's remanence
   double field_magnitude = 0.0;  // T
   double friction = 0.0;         // Coulomb coefficient
+  int anatomy_variant = 0;       // 0: the nominal anatomy; k > 0: anatomy::dimension_variant(name, k)
   bool operator==(const EpisodeParameters&) const = default;
 };
 
@@ -47,6 +48,9 @@ struct Randomization {
   double remanence = 0.0;
   double field = 0.0;
   double friction_min = 1.0, friction_max = 0.0;
+  // Anatomy variants 1 .. anatomy_variants (each with vessel dimensions drawn within the cited adult ranges,
+  // anatomy/dimensions.hpp), one picked at each reset; 0: the nominal anatomy.
+  int anatomy_variants = 0;
 };
 
 struct StepOutcome {
@@ -94,12 +98,15 @@ class NavigationTask {
 
  private:
   void build(const EpisodeParameters& p);
+  void use_anatomy(int variant);  // the anatomy, target and path of that variant
   double project(const Eigen::Vector3d& tip) const;  // arc length on the path near the last projection
   double uniform(double lo, double hi);
 
   SceneSource source_;
   NavigationSettings settings_;
   Randomization randomization_;
+  std::string anatomy_name_;
+  int anatomy_variant_ = -1;
   std::shared_ptr<const anatomy::Anatomy> anatomy_;
   anatomy::Centerline path_;
   anatomy::Target target_;

@@ -7,6 +7,7 @@
 
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/core/yaml_reader.hpp"
+#include "mcrsim/anatomy/dimensions.hpp"
 
 namespace mcrsim::python {
 
@@ -25,12 +26,15 @@ Scene parse(const SceneSource& source) {
   return parse_scene(YamlReader::from_string(source.text, source.label), source.base_dir);
 }
 
-std::shared_ptr<const anatomy::Anatomy> shared_anatomy(const std::string& name) {
+std::shared_ptr<const anatomy::Anatomy> shared_anatomy(const std::string& name, int variant) {
   static std::mutex mutex;
-  static std::map<std::string, std::shared_ptr<const anatomy::Anatomy>> made;
+  static std::map<std::pair<std::string, int>, std::shared_ptr<const anatomy::Anatomy>> made;
   const std::lock_guard<std::mutex> lock(mutex);
-  auto& a = made[name];
-  if (!a) a = std::make_shared<const anatomy::Anatomy>(anatomy::generate(name));
+  auto& a = made[{name, variant}];
+  if (!a) {
+    a = std::make_shared<const anatomy::Anatomy>(
+        anatomy::generate(name, {}, anatomy::dimension_variant(name, static_cast<std::uint64_t>(variant))));
+  }
   return a;
 }
 

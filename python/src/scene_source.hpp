@@ -23,7 +23,8 @@ struct SceneSource {
 // A fresh Scene from the source, every key checked by parse_scene (InputError as for the CLI).
 Scene parse(const SceneSource& source);
 
-// The generated anatomy of that name, made once per process and shared (read-only) by every simulation.
-std::shared_ptr<const anatomy::Anatomy> shared_anatomy(const std::string& name);
+// The generated anatomy of that name (variant k of its dimensions, anatomy/dimensions.hpp; 0: the nominal one),
+// made once per process and shared (read-only) by every simulation.
+std::shared_ptr<const anatomy::Anatomy> shared_anatomy(const std::string& name, int variant = 0);
 
 }  // namespace mcrsim::python

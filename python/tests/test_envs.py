@@ -98,12 +98,77 @@ def test_seeding_and_randomization(env):
     # The field observed is the episode's magnitude.
     assert np.linalg.norm(a[0][0]["field"]) == pytest.approx(pa["field_magnitude"], rel=1e-12)
     # Parameters set through the options are taken as given.
-    fixed = {"stiffness_scale": 1.0, "remanence_scale": 1.0, "field_magnitude": 0.02, "friction": 0.02}
+    fixed = {"stiffness_scale": 1.0, "remanence_scale": 1.0, "field_magnitude": 0.02, "friction": 0.02,
+             "anatomy_variant": 0}
     assert trajectory(env, 5, actions[:2], {"parameters": fixed})[0][4] == fixed
     with pytest.raises(ValueError, match="unknown"):
         env.reset(options={"parameters": {"youngs": 1.0}})
     with pytest.raises(ValueError, match="friction"):
         env.reset(options={"randomization": {"friction": (0.5, 0.1)}})
+
+
+def aorta_distance(aorta, point):
+    return np.min(np.linalg.norm(aorta[:, :3] - point, axis=1))
+
+
+def test_anatomy_randomization_draws_vessel_dimensions_within_the_cited_ranges(scenes):
+    nominal = NavigationEnv(time_limit=0.2)
+    _, info = nominal.reset(seed=0)
+    assert info["anatomy"] == {"radius_scale": 1.0, "length_scale": 1.0}
+    aorta0 = dict(nominal.task.centerlines)["aorta"]
+    length0 = np.linalg.norm(np.diff(aorta0[:, :3], axis=0), axis=1).sum()
+
+    env = NavigationEnv(time_limit=0.2, randomization={"anatomy": 3})
+    seen = {}
+    for seed in range(10):
+        obs, info = env.reset(seed=seed)
+        variant, d = info["parameters"]["anatomy_variant"], info["anatomy"]
+        assert 1 <= variant <= 3
+        # Every vessel stays in its adult range: radii 0.95 .. 1.04 of the model's, geometry +-10 %.
+        assert 0.95 <= d["radius_scale"] <= 1.04 and 0.9 <= d["length_scale"] <= 1.1
+        aorta = dict(env.task.centerlines)["aorta"]
+        # The aorta's closed lower end is its first control point: 10 mm times the radius scale, exactly.
+        assert aorta[0, 3] == pytest.approx(0.010 * d["radius_scale"], rel=1e-14)
+        # Its length scales with the geometry (resampled every 0.5 mm: to a few hundredths of a millimetre).
+        length = np.linalg.norm(np.diff(aorta[:, :3], axis=0), axis=1).sum()
+        assert length == pytest.approx(length0 * d["length_scale"], abs=5e-5)
+        # The episode runs in it: the instrument starts inside the scaled aorta.
+        assert aorta_distance(aorta, obs["tip_position"]) < 0.5 * aorta[0, 3]
+        seen[variant] = d
+        for _ in range(5):
+            *_, trunc, step_info = env.step(np.array([0.0, 0.0, 1.0]))
+            assert step_info["error"] is None
+    assert len(seen) >= 2 and len({tuple(d.values()) for d in seen.values()}) == len(seen)
+    # A variant is the same anatomy whoever asks for it (drawn from its index alone).
+    obs_a, info_a = env.reset(options={"parameters": {"anatomy_variant": 2}})
+    assert info_a["anatomy"] == NavigationEnv(time_limit=0.2).reset(
+        options={"parameters": {"anatomy_variant": 2}})[1]["anatomy"]
+    with pytest.raises(ValueError, match="anatomy"):
+        NavigationEnv(time_limit=0.2, randomization={"anatomy": -1})
+    with pytest.raises(ValueError, match="machined phantom"):
+        NavigationEnv(scenes / "planar_vasculature.yaml", randomization={"anatomy": 2})
+
+
+def test_vector_env_reset_options_match_serial_envs():
+    n = 3
+    vec = VectorEnv(n, threads=2, time_limit=0.2)
+    options = {"parameters": [{"anatomy_variant": 1, "friction": 0.04}, None, {"stiffness_scale": 1.1}]}
+    obs, info = vec.reset(seed=40, options=options)
+    serial = NavigationEnv(time_limit=0.2)
+    for i in range(n):
+        p = options["parameters"][i]
+        o, inf = serial.reset(seed=40 + i, options=None if p is None else {"parameters": p})
+        assert inf["parameters"] == info["parameters"][i] and inf["anatomy"] == info["anatomy"][i]
+        for key in o:
+            np.testing.assert_array_equal(obs[key][i], o[key])
+    assert info["parameters"][0]["anatomy_variant"] == 1 and info["parameters"][1]["anatomy_variant"] == 0
+    # A randomization for this reset only.
+    _, info = vec.reset(seed=1, options={"randomization": {"anatomy": 2}})
+    assert all(1 <= p["anatomy_variant"] <= 2 for p in info["parameters"])
+    with pytest.raises(ValueError, match="entries"):
+        vec.reset(options={"parameters": [None]})
+    with pytest.raises(ValueError, match="unknown"):
+        vec.reset(options={"seeds": 1})
 
 
 def test_progress_reward_and_time_limit():

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "mcrsim/anatomy/anatomy.hpp"
+#include "mcrsim/anatomy/dimensions.hpp"
 #include "mesh_checks.hpp"
 
 namespace mcrsim::anatomy {
@@ -295,6 +296,60 @@ TEST(IcaAneurysm, VesselAndSacHaveTheirSizesAndTheSiphonItsTurns) {
     hairpin = std::max(hairpin, std::acos(std::clamp(ica.tangent(s).dot(ica.tangent(s + 25 * mm)), -1.0, 1.0)));
   EXPECT_GT(total, 2 * std::numbers::pi);
   EXPECT_GT(hairpin, 150.0 / 180.0 * std::numbers::pi);
+}
+
+
+// ---- Dimension variants (domain randomisation) ---------------------------------------------------
+
+TEST(Dimensions, VariantsAreDrawnWithinTheCitedRangesAndTheNominalOneIsTheDefault) {
+  EXPECT_EQ(dimension_variant("aortic_arch", 0), Dimensions{});
+  for (const std::string name : {"aortic_arch", "ica_aneurysm"}) {
+    const DimensionRanges r = dimension_ranges(name);
+    EXPECT_TRUE(is_variable(name));
+    double lo = 2.0, hi = 0.0;
+    for (std::uint64_t k = 1; k <= 200; ++k) {
+      const Dimensions d = dimension_variant(name, k);
+      EXPECT_GE(d.radius_scale, r.radius_min);
+      EXPECT_LE(d.radius_scale, r.radius_max);
+      EXPECT_GE(d.length_scale, r.length_min);
+      EXPECT_LE(d.length_scale, r.length_max);
+      lo = std::min(lo, d.radius_scale);
+      hi = std::max(hi, d.radius_scale);
+      EXPECT_EQ(d, dimension_variant(name, k));  // from k alone
+    }
+    // 200 uniform draws cover the range to within a few per cent of its width.
+    EXPECT_LT(lo - r.radius_min, 0.03 * (r.radius_max - r.radius_min));
+    EXPECT_LT(r.radius_max - hi, 0.03 * (r.radius_max - r.radius_min));
+  }
+  // Every vessel of the arch stays within its adult range (docs/anatomy.md): the narrowest, the LSA (9-10 mm
+  // over 9.5) and the descending aorta (20-25 mm over 24), bound the radius scale.
+  const DimensionRanges arch = dimension_ranges("aortic_arch");
+  EXPECT_GE(9.5 * arch.radius_min, 9.0 - 1e-12);
+  EXPECT_LE(9.5 * arch.radius_max, 10.0);
+  EXPECT_LE(24.0 * arch.radius_max, 25.0);
+  EXPECT_FALSE(is_variable("planar_vasculature"));
+  EXPECT_THROW(generate("ica_aneurysm", {}, Dimensions{1.5, 1.0}), std::invalid_argument);
+}
+
+TEST(Dimensions, AScaledIcaHasItsRadiiAndGeometryScaled) {
+  const Anatomy& nominal = cached("ica_aneurysm");
+  const Dimensions d{1.08, 0.92};
+  const Anatomy a = generate("ica_aneurysm", {test_resolution("ica_aneurysm")}, d);
+  const Centerline& ica = a.centerline("ICA");
+  const Centerline& ica0 = nominal.centerline("ICA");
+  // Control points scaled: the first sample is the first control point, its radius exactly scaled.
+  EXPECT_NEAR(ica.radii().front(), 1.08 * ica0.radii().front(), 1e-15);
+  EXPECT_LT((ica.points().back() - 0.92 * ica0.points().back()).norm(), 1e-15);
+  EXPECT_NEAR(ica.length(), 0.92 * ica0.length(), 0.05 * mm);
+  // The wall is at the scaled radius: the cervical diameter 4.6 mm x 1.08 = 4.97 mm, within the adult 4-5 mm.
+  const double h = test_resolution("ica_aneurysm");
+  for (double s = 10 * mm; s < 50 * mm; s += 5 * mm)
+    EXPECT_NEAR(test::distance_to_mesh(a.mesh, ica.position(s)), ica.radius(s), 0.25 * h) << s;
+  EXPECT_NEAR(2 * ica.radius(5 * mm), 4.6 * mm * 1.08, 1e-12);
+  // The entry is 5 mm (scaled) up the vessel, and the mesh is still closed and encloses it.
+  EXPECT_TRUE(test::inside(a.mesh, a.entry.position));
+  EXPECT_EQ(test::topology(a.mesh).boundary_edges, 0u);
+  EXPECT_LT((a.entry.position - ica.position(5 * mm * 0.92)).norm(), 1e-12);
 }
 
 }  // namespace

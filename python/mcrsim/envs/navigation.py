@@ -54,7 +54,7 @@ DISCRETE_ACTIONS = np.array([[t0, t1, v] for (t0, t1) in ((0, 0), (1, 0), (-1, 0
 _SETTINGS = ("field_magnitude", "max_turn_rate", "max_insertion_speed", "time_limit", "shape_points",
              "shape_spacing", "progress_reward", "force_threshold", "force_penalty", "target_bonus",
              "failure_penalty")
-_PARAMETERS = ("stiffness_scale", "remanence_scale", "field_magnitude", "friction")
+_PARAMETERS = ("stiffness_scale", "remanence_scale", "field_magnitude", "friction", "anatomy_variant")
 
 
 def default_scene():
@@ -84,10 +84,16 @@ def make_settings(target=None, **options):
 
 
 def make_randomization(spec):
-    """{'stiffness': 0.1, 'remanence': 0.05, 'field': 0.1, 'friction': (0.01, 0.05)}: relative tolerances
-    (+-10 %) and an absolute friction range."""
+    """{'stiffness': 0.1, 'remanence': 0.05, 'field': 0.1, 'friction': (0.01, 0.05), 'anatomy': 8}: relative
+    tolerances (+-10 %), an absolute friction range, and a number of anatomy variants (vessel dimensions drawn
+    within the cited adult ranges; each reset picks one)."""
     r = _mcrsim.Randomization()
     for k, v in (spec or {}).items():
+        if k == "anatomy":
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 0 <= v <= 1000:
+                raise ValueError(f"randomization anatomy: expected a number of anatomy variants, 0 .. 1000, got {v!r}")
+            r.anatomy_variants = int(v)
+            continue
         if k == "friction":
             lo, hi = (v, v) if np.isscalar(v) else v
             if not 0.0 <= lo <= hi <= 2.0:
@@ -98,7 +104,8 @@ def make_randomization(spec):
                 raise ValueError(f"randomization {k}: expected a relative tolerance in [0, 1), got {v}")
             setattr(r, k, float(v))
         else:
-            raise ValueError(f"randomization: unknown key {k!r}; expected stiffness, remanence, field, friction")
+            raise ValueError(f"randomization: unknown key {k!r}; expected stiffness, remanence, field, friction, "
+                             "anatomy")
     return r
 
 
@@ -109,7 +116,12 @@ def make_parameters(spec, nominal):
     for k, v in spec.items():
         if k not in _PARAMETERS:
             raise ValueError(f"parameters: unknown key {k!r}; expected one of {', '.join(_PARAMETERS)}")
-        setattr(p, k, float(v))
+        if k == "anatomy_variant":
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
+                raise ValueError(f"parameters anatomy_variant: expected an integer >= 0, got {v!r}")
+            setattr(p, k, int(v))
+        else:
+            setattr(p, k, float(v))
     return p
 
 
@@ -171,9 +183,10 @@ class NavigationEnv(_Base):
     solver failure (info['error'] says why; step never raises for it).
 
     Domain randomisation: randomization={'stiffness': 0.1, 'remanence': 0.05, 'field': 0.1,
-    'friction': (0.01, 0.05)} draws the episode's parameters at every reset; reset(options={'randomization':
-    {...}}) overrides it for one episode and reset(options={'parameters': {'stiffness_scale': 1.1, ...}})
-    sets them.
+    'friction': (0.01, 0.05), 'anatomy': 8} draws the episode's parameters at every reset ('anatomy': one of 8
+    variants of the vessel anatomy, its lumen radii and centerline geometry scaled within the cited adult
+    ranges; info['anatomy'] gives the scales); reset(options={'randomization': {...}}) overrides it for one
+    episode and reset(options={'parameters': {'stiffness_scale': 1.1, 'anatomy_variant': 3, ...}}) sets them.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
@@ -196,6 +209,7 @@ class NavigationEnv(_Base):
         self.action_space = Discrete(len(DISCRETE_ACTIONS)) if discrete else Box(-1.0, 1.0, (3,), np.float64)
         self._image_size = tuple(image_size)
         self._renderer = None
+        self._renderer_variant = None
         self._needs_reset = True
 
     # ---- Gymnasium API ----
@@ -257,7 +271,7 @@ class NavigationEnv(_Base):
         tip = t.simulation.tip_position
         return {"t": t.simulation.t, "path_progress": t.path_progress, "path_length": t.path_length,
                 "distance_to_target": float(np.linalg.norm(tip - t.target_point)),
-                "parameters": parameters_dict(t.parameters), "error": None}
+                "parameters": parameters_dict(t.parameters), "anatomy": t.anatomy_dimensions, "error": None}
 
     def _observation(self, flat, simulation=None):
         obs = self.layout.split(flat)
@@ -267,8 +281,11 @@ class NavigationEnv(_Base):
 
     def _render(self, simulation, size=None):
         size = tuple(size or self._image_size)
-        if self._renderer is None or (self._renderer.height, self._renderer.width) != size:
+        variant = self._task.parameters.anatomy_variant
+        if (self._renderer is None or (self._renderer.height, self._renderer.width) != size
+                or self._renderer_variant != variant):
             self._renderer = Fluoroscopy(self._task.centerlines, self._task.target_point, size)
+            self._renderer_variant = variant
         inside = simulation.node_arc_lengths >= simulation.total_length - simulation.inserted_length - 1e-12
         return self._renderer.draw(simulation.node_positions[inside])
 

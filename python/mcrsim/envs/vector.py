@@ -6,8 +6,8 @@ import os
 import numpy as np
 
 from .. import _mcrsim
-from .navigation import (DISCRETE_ACTIONS, NavigationEnv, ObservationLayout, _shape_points, make_randomization,
-                         make_settings, parameters_dict, scene_source)
+from .navigation import (DISCRETE_ACTIONS, NavigationEnv, ObservationLayout, _shape_points, make_parameters,
+                         make_randomization, make_settings, parameters_dict, scene_source)
 from .render import Fluoroscopy
 from .spaces import Box, Dict, Discrete
 
@@ -49,6 +49,7 @@ class VectorEnv:
         self.action_space = (Box(0, len(DISCRETE_ACTIONS) - 1, (self.num_envs,), np.int64) if discrete
                              else Box(-1.0, 1.0, (self.num_envs, 3), np.float64))
         self._renderer = None
+        self._renderer_key = None
         self._started = False
 
     @property
@@ -59,8 +60,23 @@ class VectorEnv:
         return self._batch.task(i)
 
     def reset(self, *, seed=None, options=None):
+        """options: {'randomization': {...}} for the episodes this reset starts (the constructor's applies to the
+        auto-resets), and/or {'parameters': {...}} (every environment) or [{...} or None, ...] (one per
+        environment), as NavigationEnv.reset."""
+        options = dict(options or {})
+        randomization = options.pop("randomization", None)
+        parameters = options.pop("parameters", None)
         if options:
-            raise ValueError("VectorEnv.reset takes no options: give randomization to the constructor")
+            raise ValueError(f"reset options: unknown keys {sorted(options)}; expected randomization, parameters")
+        if parameters is None:
+            per_env = []
+        elif isinstance(parameters, dict):
+            per_env = [make_parameters(parameters, self.task(i).parameters) for i in range(self.num_envs)]
+        else:
+            if len(parameters) != self.num_envs:
+                raise ValueError(f"parameters: expected {self.num_envs} entries, got {len(parameters)}")
+            per_env = [None if p is None else make_parameters(p, self.task(i).parameters)
+                       for i, p in enumerate(parameters)]
         if seed is None:
             seeds = [None] * self.num_envs
         elif np.isscalar(seed):
@@ -69,10 +85,12 @@ class VectorEnv:
             seeds = [None if s is None else int(s) % 2**64 for s in seed]
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed: expected {self.num_envs} seeds, got {len(seeds)}")
-        obs = self._batch.reset(seeds)
+        obs = self._batch.reset(seeds, per_env,
+                                None if randomization is None else make_randomization(randomization))
         self._started = True
         return self.layout.split(obs), {"parameters": [parameters_dict(self.task(i).parameters)
-                                                       for i in range(self.num_envs)]}
+                                                       for i in range(self.num_envs)],
+                                        "anatomy": [self.task(i).anatomy_dimensions for i in range(self.num_envs)]}
 
     def step(self, actions):
         if not self._started:
@@ -93,8 +111,10 @@ class VectorEnv:
     def render(self, index=0):
         """The fluoroscopy-like image of environment `index`."""
         task = self.task(index)
-        if self._renderer is None:
+        key = (index, task.parameters.anatomy_variant)
+        if self._renderer is None or self._renderer_key != key:
             self._renderer = Fluoroscopy(task.centerlines, task.target_point, (128, 128))
+            self._renderer_key = key
         sim = task.simulation
         inside = sim.node_arc_lengths >= sim.total_length - sim.inserted_length - 1e-12
         return self._renderer.draw(sim.node_positions[inside])

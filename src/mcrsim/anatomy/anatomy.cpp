@@ -1,8 +1,11 @@
 #include "mcrsim/anatomy/anatomy.hpp"
 
+#include "mcrsim/anatomy/dimensions.hpp"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 
 #include "mcrsim/anatomy/implicit.hpp"
@@ -18,6 +21,11 @@ constexpr double kSpacing = 0.5 * mm;
 
 ControlPoint cp(double x_mm, double y_mm, double z_mm, double radius_mm) {
   return {Eigen::Vector3d(x_mm, y_mm, z_mm) * mm, radius_mm * mm};
+}
+
+// A control point of a vessel of the given dimensions: position and radius scaled (exactly cp() at scale 1).
+ControlPoint cp(const Dimensions& d, double x_mm, double y_mm, double z_mm, double radius_mm) {
+  return {Eigen::Vector3d(x_mm, y_mm, z_mm) * mm * d.length_scale, radius_mm * mm * d.radius_scale};
 }
 
 Pose pose_along(const Eigen::Vector3d& position, const Eigen::Vector3d& direction) {
@@ -67,6 +75,10 @@ ImplicitPtr planar_square() {
 }
 
 }  // namespace
+
+// The vessel generators with their dimensions (the public ones take the nominal dimensions).
+Anatomy aortic_arch(const GeneratorOptions& options, const Dimensions& d);
+Anatomy ica_aneurysm(const GeneratorOptions& options, const Dimensions& d);
 
 // ---- Target -------------------------------------------------------------------------------------
 
@@ -136,13 +148,52 @@ double default_voxel_size(const std::string& name) {
   throw std::invalid_argument("unknown anatomy '" + name + "'");
 }
 
-Anatomy generate(const std::string& name, const GeneratorOptions& options) {
+Anatomy generate(const std::string& name, const GeneratorOptions& options) { return generate(name, options, Dimensions{}); }
+
+Anatomy generate(const std::string& name, const GeneratorOptions& options, const Dimensions& dimensions) {
+  const DimensionRanges r = dimension_ranges(name);
+  const double tiny = 1e-12;
+  if (!(dimensions.radius_scale >= r.radius_min - tiny && dimensions.radius_scale <= r.radius_max + tiny &&
+        dimensions.length_scale >= r.length_min - tiny && dimensions.length_scale <= r.length_max + tiny)) {
+    throw std::invalid_argument("anatomy '" + name + "': dimensions outside the range of dimension_ranges");
+  }
   if (name == "planar_calibration") return planar_calibration(options);
   if (name == "planar_vasculature") return planar_vasculature(options);
   if (name == "planar_freeform") return planar_freeform(options);
-  if (name == "aortic_arch") return aortic_arch(options);
-  if (name == "ica_aneurysm") return ica_aneurysm(options);
+  if (name == "aortic_arch") return aortic_arch(options, dimensions);
+  if (name == "ica_aneurysm") return ica_aneurysm(options, dimensions);
   throw std::invalid_argument("unknown anatomy '" + name + "'");
+}
+
+DimensionRanges dimension_ranges(const std::string& name) {
+  if (name == "planar_calibration" || name == "planar_vasculature" || name == "planar_freeform") return {};
+  // Radii: the intersection of every vessel's cited adult range over its model value (docs/anatomy.md):
+  // ascending aorta 25-30 mm over 28, descending 20-25 over 24, BCA 11-13 over 12, LCC 7-8 over 7.5, LSA 9-10
+  // over 9.5: 0.947 .. 1.042.
+  if (name == "aortic_arch") return {0.95, 1.04, 0.9, 1.1};
+  // Cervical ICA 4-5 mm over 4.6, intracranial 3.5-4 over 3.6: 0.972 .. 1.087.
+  if (name == "ica_aneurysm") return {0.975, 1.085, 0.9, 1.1};
+  throw std::invalid_argument("unknown anatomy '" + name + "'");
+}
+
+bool is_variable(const std::string& name) {
+  const DimensionRanges r = dimension_ranges(name);
+  return r.radius_min < r.radius_max || r.length_min < r.length_max;
+}
+
+Dimensions dimension_variant(const std::string& name, std::uint64_t k) {
+  const DimensionRanges r = dimension_ranges(name);
+  if (k == 0) return {};
+  // SplitMix64 of k: two uniform numbers in [0, 1) from 53 bits each, the same on every platform.
+  std::uint64_t state = k;
+  auto next = [&state] {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+  };
+  const double u = next(), v = next();
+  return {r.radius_min + u * (r.radius_max - r.radius_min), r.length_min + v * (r.length_max - r.length_min)};
 }
 
 // ---- Planar phantoms (Section III-C) ------------------------------------------------------------
@@ -224,16 +275,18 @@ Anatomy planar_freeform(const GeneratorOptions& options) {
 // The aorta's centerline runs from the lower end of the descending aorta (s = 0, the femoral-side
 // entry) up over the arch to the root.
 
-Anatomy aortic_arch(const GeneratorOptions& options) {
+Anatomy aortic_arch(const GeneratorOptions& options) { return aortic_arch(options, Dimensions{}); }
+
+Anatomy aortic_arch(const GeneratorOptions& options, const Dimensions& d) {
   Anatomy a;
   a.name = "aortic_arch";
   // Diameters: ascending 28 mm, arch 26 mm, descending 24 mm tapering to 20 mm (typical adult values,
   // docs/anatomy.md).
   const Centerline aorta(
       "aorta",
-      {cp(42, -30, -260, 10), cp(42, -32, -200, 10), cp(43, -33, -130, 10.5), cp(44, -33, -60, 11),
-       cp(45, -32, 0, 11.5), cp(45, -30, 40, 12), cp(42, -28, 60, 12), cp(32, -22, 74, 12.5), cp(15, -12, 78, 13),
-       cp(0, -3, 68, 13.5), cp(-4, 0, 50, 14), cp(-3, 2, 25, 14), cp(0, 0, 0, 14)},
+      {cp(d, 42, -30, -260, 10), cp(d, 42, -32, -200, 10), cp(d, 43, -33, -130, 10.5), cp(d, 44, -33, -60, 11),
+       cp(d, 45, -32, 0, 11.5), cp(d, 45, -30, 40, 12), cp(d, 42, -28, 60, 12), cp(d, 32, -22, 74, 12.5), cp(d, 15, -12, 78, 13),
+       cp(d, 0, -3, 68, 13.5), cp(d, -4, 0, 50, 14), cp(d, -3, 2, 25, 14), cp(d, 0, 0, 0, 14)},
       kSpacing);
   // The great vessels leave the top of the arch (type I: their origins at the level of the outer
   // curvature), BCA most proximal (towards the root), then LCC, then LSA.
@@ -245,24 +298,25 @@ Anatomy aortic_arch(const GeneratorOptions& options) {
   const auto branch = [&](const std::string& name, double s_root, const std::vector<Eigen::Vector3d>& offsets_mm,
                           double r0_mm, double r1_mm) {
     const Eigen::Vector3d root = aorta.position(s_root);
-    std::vector<ControlPoint> control{{root, r0_mm * mm}};
+    std::vector<ControlPoint> control{{root, r0_mm * mm * d.radius_scale}};
     for (std::size_t i = 0; i < offsets_mm.size(); ++i) {
       const double f = static_cast<double>(i + 1) / static_cast<double>(offsets_mm.size());
-      control.push_back({root + offsets_mm[i] * mm, ((1.0 - f) * r0_mm + f * r1_mm) * mm});
+      control.push_back(
+          {root + offsets_mm[i] * mm * d.length_scale, ((1.0 - f) * r0_mm + f * r1_mm) * mm * d.radius_scale});
     }
     return Centerline(name, control, kSpacing);
   };
   // Along the aorta's s the root lies beyond the arch top, so the BCA is at larger s than the LSA.
-  const Centerline bca = branch("BCA", s_top + 12 * mm, {{-4, 2, 20}, {-10, 4, 40}, {-14, 5, 55}}, 6.0, 6.0);
+  const Centerline bca = branch("BCA", s_top + 12 * mm * d.length_scale, {{-4, 2, 20}, {-10, 4, 40}, {-14, 5, 55}}, 6.0, 6.0);
   const Centerline lcc = branch("LCC", s_top, {{0, 1, 22}, {2, 2, 50}, {3, 2, 75}}, 3.75, 3.75);
-  const Centerline lsa = branch("LSA", s_top - 11 * mm, {{3, -1, 18}, {10, -2, 38}, {22, -3, 50}}, 4.75, 4.75);
+  const Centerline lsa = branch("LSA", s_top - 11 * mm * d.length_scale, {{3, -1, 18}, {10, -2, 38}, {22, -3, 50}}, 4.75, 4.75);
   const ImplicitPtr aorta_shape = tube(aorta);
   const ImplicitPtr lumen = smooth_union(
-      {aorta_shape, tube(bca, TubeEnd::round), tube(lcc, TubeEnd::round), tube(lsa, TubeEnd::round)}, 3 * mm);
+      {aorta_shape, tube(bca, TubeEnd::round), tube(lcc, TubeEnd::round), tube(lsa, TubeEnd::round)}, 3 * mm * d.radius_scale);
   a.mesh = polygonise(*lumen, {voxel(options, a.name)});
   a.centerlines = {aorta, bca, lcc, lsa};
   // 20 mm above the closed lower end, heading up the descending aorta.
-  a.entry = entry_on(aorta, 20 * mm);
+  a.entry = entry_on(aorta, 20 * mm * d.length_scale);
   for (const auto* c : {&bca, &lcc, &lsa}) a.targets.push_back(Target::branch(c->name(), *c, ostium(*c, *aorta_shape)));
   return a;
 }
@@ -273,14 +327,16 @@ Anatomy aortic_arch(const GeneratorOptions& options) {
 // cavernous bend, forward along the horizontal cavernous segment and back over the anterior genu: the
 // C-shaped siphon. The aneurysm sits on the outer curvature of the genu.
 
-Anatomy ica_aneurysm(const GeneratorOptions& options) {
+Anatomy ica_aneurysm(const GeneratorOptions& options) { return ica_aneurysm(options, Dimensions{}); }
+
+Anatomy ica_aneurysm(const GeneratorOptions& options, const Dimensions& d) {
   Anatomy a;
   a.name = "ica_aneurysm";
   const Centerline ica(
       "ICA",
-      {cp(0, 0, 0, 2.3), cp(0, 0, 20, 2.3), cp(0, 1, 32, 2.2), cp(1, 6, 40, 2.2), cp(3, 16, 43, 2.1),
-       cp(6, 26, 44, 2.1), cp(8, 31, 49, 2.0), cp(9, 31, 57, 2.0), cp(10, 35, 62, 2.0), cp(10, 44, 63, 2.0),
-       cp(10, 52, 64, 1.9), cp(10, 57, 68, 1.9), cp(10, 54, 75, 1.8), cp(10, 46, 79, 1.8), cp(10, 39, 82, 1.8)},
+      {cp(d, 0, 0, 0, 2.3), cp(d, 0, 0, 20, 2.3), cp(d, 0, 1, 32, 2.2), cp(d, 1, 6, 40, 2.2), cp(d, 3, 16, 43, 2.1),
+       cp(d, 6, 26, 44, 2.1), cp(d, 8, 31, 49, 2.0), cp(d, 9, 31, 57, 2.0), cp(d, 10, 35, 62, 2.0), cp(d, 10, 44, 63, 2.0),
+       cp(d, 10, 52, 64, 1.9), cp(d, 10, 57, 68, 1.9), cp(d, 10, 54, 75, 1.8), cp(d, 10, 46, 79, 1.8), cp(d, 10, 39, 82, 1.8)},
       kSpacing);
   // Apex of the anterior genu: the most anterior centerline point; the sac bulges forward from it and
   // reaches to half a radius from the centerline, which opens a neck of about 10 mm.
@@ -291,10 +347,10 @@ Anatomy ica_aneurysm(const GeneratorOptions& options) {
   const double sac_radius = 12.5 * mm;
   const double vessel_radius = ica.radii()[apex];
   const Eigen::Vector3d sac_centre = ica.points()[apex] + Eigen::Vector3d::UnitY() * (sac_radius + 0.5 * vessel_radius);
-  const ImplicitPtr lumen = smooth_union({tube(ica), sphere(sac_centre, sac_radius)}, 1 * mm);
+  const ImplicitPtr lumen = smooth_union({tube(ica), sphere(sac_centre, sac_radius)}, 1 * mm * d.radius_scale);
   a.mesh = polygonise(*lumen, {voxel(options, a.name)});
   a.centerlines = {ica};
-  a.entry = entry_on(ica, 5 * mm);
+  a.entry = entry_on(ica, 5 * mm * d.length_scale);
   a.targets.push_back(Target::ball("aneurysm", sac_centre, sac_radius, ica));
   return a;
 }
