@@ -10,7 +10,7 @@ if(MCRSIM_SANITIZE)
   # GCC's flow analysis reports false "may be used uninitialized" warnings in instrumented library code
   # (std::regex, std::function) when the sanitizers are on; the uninstrumented build keeps the warning.
   target_compile_options(mcrsim_flags INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all
-                                                -fno-omit-frame-pointer -Wno-maybe-uninitialized)
+                                                -fno-omit-frame-pointer -g1 -Wno-maybe-uninitialized)
   target_link_options(mcrsim_flags INTERFACE -fsanitize=address,undefined)
 endif()
 

@@ -4,11 +4,16 @@
 #   scripts/test.sh --sanitize   AddressSanitizer + UndefinedBehaviorSanitizer build in build-sanitize/
 #   scripts/test.sh --check      the unit tests (core, field, rod, contact) with assertions on (Debug, -O1), the
 #                                portable kernels only and the outside data hidden, in build-check/
+#   MCRSIM_BUILD_ONLY=1 scripts/test.sh ...   configures and builds only
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
+# ccache, keyed on paths relative to the checkout, so that a fresh clone elsewhere reuses an earlier build's objects.
 launcher=()
-command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+if command -v ccache >/dev/null 2>&1; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1 CCACHE_MAXSIZE="${CCACHE_MAXSIZE:-20G}"
+fi
 case "${1:-}" in
   --sanitize)
     dir=build-sanitize
@@ -33,8 +38,9 @@ case "${1:-}" in
 esac
 cmake -S . -B "$dir" -G Ninja -DMCRSIM_WERROR=ON "${launcher[@]}" "${flags[@]}"
 cmake --build "$dir" -j2
-# One test at a time: several tests write fixture files under the system temp folder.
-ctest --test-dir "$dir" --output-on-failure
+[ "${MCRSIM_BUILD_ONLY:-0}" = 1 ] && exit 0
+# Two at a time (the machine's cores): every test process writes under a temporary folder of its own.
+ctest --test-dir "$dir" --output-on-failure -j2
 
 # Soak, CI size (MCRSIM_SOAK=1): 300 randomised 2 s episodes over every shipped scene and two random vessels,
 # every step checked; exit status 3 and the reproducers in $dir/soak-ci/ when any episode fails.
