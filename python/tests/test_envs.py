@@ -149,6 +149,26 @@ def test_anatomy_randomization_draws_vessel_dimensions_within_the_cited_ranges(s
         NavigationEnv(scenes / "planar_vasculature.yaml", randomization={"anatomy": 2})
 
 
+def test_vector_env_images_are_those_of_serial_envs():
+    vec = VectorEnv(2, threads=2, time_limit=0.2, image_observation=True, image_size=(48, 64))
+    assert vec.observation_space["image"].shape == (2, 48, 64, 3)
+    actions = np.random.default_rng(2).uniform(-1, 1, (6, 2, 3))
+    obs, _ = vec.reset(seed=9)
+    batched = [obs["image"].copy()]
+    for a in actions:
+        batched.append(vec.step(a)[0]["image"].copy())
+    assert batched[0].dtype == np.uint8 and batched[0].shape == (2, 48, 64, 3)
+    serial = NavigationEnv(time_limit=0.2, image_observation=True, image_size=(48, 64))
+    for i in range(2):
+        o, _ = serial.reset(seed=9 + i)
+        np.testing.assert_array_equal(batched[0][i], o["image"])
+        for k, a in enumerate(actions):
+            o = serial.step(a[i])[0]
+            np.testing.assert_array_equal(batched[k + 1][i], o["image"])
+    # The instrument is drawn: dark pixels on the bright field.
+    assert (batched[-1][..., 0] < 50).sum() > 10
+
+
 def test_vector_env_reset_options_match_serial_envs():
     n = 3
     vec = VectorEnv(n, threads=2, time_limit=0.2)

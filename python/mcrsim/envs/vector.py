@@ -22,12 +22,15 @@ class VectorEnv:
     holds the new episode's first observation, infos['final_observation'][i] the last one of the old episode
     (infos['_final_observation'][i] is True), infos['error'][i] why a solver failure truncated it. The results
     are bit-identical to n NavigationEnv stepped one after another with the same seeds and actions.
+    With image_observation=True the observations also hold 'image', an (n, height, width, 3) uint8 batch of the
+    fluoroscopy-like views (drawn in Python after the C++ step; a final_observation has no image, its state having
+    been replaced by the auto-reset).
     """
 
     metadata = NavigationEnv.metadata
 
     def __init__(self, n, scene=None, target=None, *, threads=None, discrete=False, randomization=None,
-                 render_mode=None, **options):
+                 image_observation=False, image_size=(96, 96), render_mode=None, **options):
         if int(n) < 1:
             raise ValueError(f"n: expected at least one environment, got {n}")
         self.num_envs = int(n)
@@ -39,7 +42,7 @@ class VectorEnv:
                                               make_randomization(randomization), self.num_envs, threads)
         task = self._batch.task(0)
         self.discrete = discrete
-        self.layout = ObservationLayout(_shape_points(task))
+        self.layout = ObservationLayout(_shape_points(task), tuple(image_size) if image_observation else None)
         self.single_observation_space = self.layout.space(task.simulation.total_length)
         self.single_action_space = Discrete(len(DISCRETE_ACTIONS)) if discrete else Box(-1.0, 1.0, (3,), np.float64)
         self.observation_space = Dict({k: Box(np.broadcast_to(s.low, (self.num_envs, *s.shape)),
@@ -50,6 +53,7 @@ class VectorEnv:
                              else Box(-1.0, 1.0, (self.num_envs, 3), np.float64))
         self._renderer = None
         self._renderer_key = None
+        self._image_renderers = {}  # per environment: (anatomy variant, Fluoroscopy)
         self._started = False
 
     @property
@@ -88,7 +92,7 @@ class VectorEnv:
         obs = self._batch.reset(seeds, per_env,
                                 None if randomization is None else make_randomization(randomization))
         self._started = True
-        return self.layout.split(obs), {"parameters": [parameters_dict(self.task(i).parameters)
+        return self._observations(obs), {"parameters": [parameters_dict(self.task(i).parameters)
                                                        for i in range(self.num_envs)],
                                         "anatomy": [self.task(i).anatomy_dimensions for i in range(self.num_envs)]}
 
@@ -106,7 +110,25 @@ class VectorEnv:
                 final_obs[i] = self.layout.split(final[i])
         infos = {"error": np.array([e or None for e in errors], dtype=object), "progress": progress,
                  "contact_force": force, "final_observation": final_obs, "_final_observation": ended}
-        return self.layout.split(obs), rewards, terminated, truncated, infos
+        return self._observations(obs), rewards, terminated, truncated, infos
+
+    def _observations(self, flat):
+        obs = self.layout.split(flat)
+        if self.layout.image_size is not None:
+            obs["image"] = np.stack([self._image(i) for i in range(self.num_envs)])
+        return obs
+
+    def _image(self, i):
+        """Environment i's fluoroscopy-like image of its current state (drawn in Python, after the C++ step)."""
+        task = self.task(i)
+        variant = task.parameters.anatomy_variant
+        cached = self._image_renderers.get(i)
+        if cached is None or cached[0] != variant:
+            cached = (variant, Fluoroscopy(task.centerlines, task.target_point, self.layout.image_size))
+            self._image_renderers[i] = cached
+        sim = task.simulation
+        inside = sim.node_arc_lengths >= sim.total_length - sim.inserted_length - 1e-12
+        return cached[1].draw(sim.node_positions[inside])
 
     def render(self, index=0):
         """The fluoroscopy-like image of environment `index`."""
