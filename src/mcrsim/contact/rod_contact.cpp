@@ -70,13 +70,26 @@ std::string RodContactSolver::describe_conditioning() const {
 std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState& start, RodState& state,
                                                   const BlockTridiagonal& matrix, const StepLoads& loads, Pass pass) {
   const bool first_pass = pass == Pass::first;
-  const int n = rod.nodes();
-  std::vector<bool> prescribed(static_cast<std::size_t>(n), false);
-  for (const PrescribedNode& p : loads.prescribed) prescribed[static_cast<std::size_t>(p.node)] = true;
+  prescribed_.assign(static_cast<std::size_t>(rod.nodes()), 0);
+  for (const PrescribedNode& p : loads.prescribed) prescribed_[static_cast<std::size_t>(p.node)] = 1;
+  indefinite_ = false;
+  deepest_ = 0.0;
+  deepest_relative_ = 0.0;
 
-  // 1. Detection on the free motion, on the segments that can move (not both nodes prescribed: the part still
-  // outside the entry is not probed). A further pass re-probes only the segments that met a wall in the first
-  // pass or have since moved by half the alarm distance: any other is still farther than that from every wall.
+  detect(rod, state, first_pass);
+  const std::vector<const ContactCandidate*> kept = select(rod, start);
+  if (kept.empty()) return {};
+  const std::vector<Constraint> constraints = constrain(rod, start, state, kept);
+  const Compliance compliance = delassus(matrix, constraints);
+  const Eigen::VectorXd impulse = solve_friction(rod, state, constraints, compliance, first_pass);
+  return apply(rod, state, matrix, constraints, impulse);
+}
+
+// 1. Detection on the free motion, on the segments that can move (not both nodes prescribed: the part still outside
+// the entry is not probed). A further pass re-probes only the segments that met a wall in the first pass or have
+// since moved by half the alarm distance: any other is still farther than that from every wall.
+void RodContactSolver::detect(const Rod& rod, const RodState& state, bool first_pass) {
+  const int n = rod.nodes();
   if (first_pass) {
     first_positions_ = state.position;
     near_wall_.assign(static_cast<std::size_t>(n), 0);
@@ -86,7 +99,7 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
   probed_.clear();
   for (int e = 0; e + 1 < n; ++e) {
     const auto u = static_cast<std::size_t>(e);
-    if (prescribed[u] && prescribed[u + 1]) continue;
+    if (prescribed_[u] && prescribed_[u + 1]) continue;
     if (!first_pass && !near_wall_[u] && (state.position[u] - first_positions_[u]).norm() < settled &&
         (state.position[u + 1] - first_positions_[u + 1]).norm() < settled)
       continue;
@@ -102,67 +115,63 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     c.segment = probed_[static_cast<std::size_t>(c.segment)];
     if (first_pass) near_wall_[static_cast<std::size_t>(c.segment)] = 1;
   }
+}
 
-  // Keep per segment the closest candidate of each distinct wall direction (a channel's floor and ceiling are
-  // two), and on a segment from a prescribed node only candidates beyond the entry port.
-  std::vector<const ContactCandidate*> kept;
-  {
-    std::vector<const ContactCandidate*> sorted;
-    for (const ContactCandidate& c : candidates_) {
-      const bool fixed_a = prescribed[static_cast<std::size_t>(c.segment)];
-      const bool fixed_b = prescribed[static_cast<std::size_t>(c.segment + 1)];
-      if ((fixed_a || fixed_b) && (c.axis_point - settings_.port).dot(settings_.port_axis) < 0.0) continue;
-      // An axis point behind a wall is inside a solid, and behind every face of it within reach: the post's
-      // side it just crossed, but also the post's top and bottom caps a channel height away (one of them
-      // coincident with the lid, facing the other way). A face counts as penetrated only if the same material
-      // point was in front of its plane at the start of the step, or less than a radius behind it: an axis in
-      // contact with the lid is a radius behind the plane of the post's top there.
-      const double radius = rod.elements[static_cast<std::size_t>(c.segment)].outer_radius;
-      if (c.gap < -radius) {
-        const auto a = static_cast<std::size_t>(c.segment);
-        const Vector3d before = start.position[a] + c.parameter * (start.position[a + 1] - start.position[a]);
-        if ((c.wall_point - before).dot(c.normal) > kCrossingTolerance * radius) continue;
-      }
-      sorted.push_back(&c);
+// 2. Per segment the closest candidate of each distinct wall direction (a channel's floor and ceiling are two), and on
+// a segment from a prescribed node only candidates beyond the entry port.
+std::vector<const ContactCandidate*> RodContactSolver::select(const Rod& rod, const RodState& start) const {
+  std::vector<const ContactCandidate*> sorted;
+  for (const ContactCandidate& c : candidates_) {
+    const bool fixed_a = prescribed_[static_cast<std::size_t>(c.segment)];
+    const bool fixed_b = prescribed_[static_cast<std::size_t>(c.segment + 1)];
+    if ((fixed_a || fixed_b) && (c.axis_point - settings_.port).dot(settings_.port_axis) < 0.0) continue;
+    // An axis point behind a wall is inside a solid, and behind every face of it within reach: the post's side it
+    // just crossed, but also the post's top and bottom caps a channel height away (one of them coincident with the
+    // lid, facing the other way). A face counts as penetrated only if the same material point was in front of its
+    // plane at the start of the step, or less than a radius behind it: an axis in contact with the lid is a radius
+    // behind the plane of the post's top there.
+    const double radius = rod.elements[static_cast<std::size_t>(c.segment)].outer_radius;
+    if (c.gap < -radius) {
+      const auto a = static_cast<std::size_t>(c.segment);
+      const Vector3d before = start.position[a] + c.parameter * (start.position[a + 1] - start.position[a]);
+      if ((c.wall_point - before).dot(c.normal) > kCrossingTolerance * radius) continue;
     }
-    std::stable_sort(sorted.begin(), sorted.end(), [](const ContactCandidate* a, const ContactCandidate* b) {
-      return a->segment != b->segment ? a->segment < b->segment : a->gap < b->gap;
-    });
-    for (std::size_t i = 0; i < sorted.size();) {
-      std::size_t j = i;
-      int count = 0;
-      const std::size_t first = kept.size();
-      for (; j < sorted.size() && sorted[j]->segment == sorted[i]->segment; ++j) {
-        bool distinct = count < settings_.max_per_segment;
-        for (std::size_t k = first; k < kept.size() && distinct; ++k) {
-          if (kept[k]->normal.dot(sorted[j]->normal) > std::cos(0.5)) distinct = false;
-        }
-        if (distinct) {
-          kept.push_back(sorted[j]);
-          ++count;
-        }
-      }
-      i = j;
-    }
+    sorted.push_back(&c);
   }
-  indefinite_ = false;
-  deepest_ = 0.0;
-  deepest_relative_ = 0.0;
-  // Each pass solves for the forces that close the gaps found now, on top of the earlier passes' forces (which
-  // keep acting at their points, in their own cones): the correction so far is the origin of this pass.
-  acting_.clear();
-  correction_.assign(static_cast<std::size_t>(n), Vector6d::Zero());
-  if (kept.empty()) return {};
+  std::stable_sort(sorted.begin(), sorted.end(), [](const ContactCandidate* a, const ContactCandidate* b) {
+    return a->segment != b->segment ? a->segment < b->segment : a->gap < b->gap;
+  });
+  std::vector<const ContactCandidate*> kept;
+  for (std::size_t i = 0; i < sorted.size();) {
+    std::size_t j = i;
+    int count = 0;
+    const std::size_t first = kept.size();
+    for (; j < sorted.size() && sorted[j]->segment == sorted[i]->segment; ++j) {
+      bool distinct = count < settings_.max_per_segment;
+      for (std::size_t k = first; k < kept.size() && distinct; ++k) {
+        if (kept[k]->normal.dot(sorted[j]->normal) > std::cos(0.5)) distinct = false;
+      }
+      if (distinct) {
+        kept.push_back(sorted[j]);
+        ++count;
+      }
+    }
+    i = j;
+  }
+  return kept;
+}
 
-  // 2. The contacts found now, their gaps and slides.
+// 3. The contacts as constraints: frame, Jacobian, and gap and tangential slide at the free motion.
+std::vector<RodContactSolver::Constraint> RodContactSolver::constrain(
+    const Rod& rod, const RodState& start, const RodState& state, const std::vector<const ContactCandidate*>& kept) const {
   // Generalised displacement of each node over the step: (dx world, body rotation vector).
-  std::vector<Vector6d> moved(static_cast<std::size_t>(n));
+  std::vector<Vector6d> moved(state.position.size());
   for (std::size_t i = 0; i < moved.size(); ++i) {
     moved[i].head<3>() = state.position[i] - start.position[i];
     moved[i].tail<3>() = so3::log(start.orientation[i].conjugate() * state.orientation[i]);
   }
   std::vector<Constraint> constraints;
-  constraints.reserve(kept.size() + acting_.size());
+  constraints.reserve(kept.size());
   for (const ContactCandidate* cand : kept) {
     const auto a = static_cast<std::size_t>(cand->segment);
     Constraint c;
@@ -170,8 +179,7 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     c.jacobian =
         contact_jacobian(*cand, c.frame, rod.elements[a].outer_radius, state.orientation[a], state.orientation[a + 1]);
     const Vector3d slide = c.jacobian.block_a * moved[a] + c.jacobian.block_b * moved[a + 1];
-    const Vector3d back = c.jacobian.block_a * correction_[a] + c.jacobian.block_b * correction_[a + 1];
-    c.free_motion = Vector3d(cand->gap - settings_.distance, slide[1], slide[2]) - back;
+    c.free_motion = Vector3d(cand->gap - settings_.distance, slide[1], slide[2]);
     c.record.segment = cand->segment;
     c.record.parameter = cand->parameter;
     c.record.point = cand->wall_point;
@@ -179,21 +187,28 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     c.record.gap = cand->gap;
     constraints.push_back(c);
   }
-  const std::size_t found = constraints.size();
-  // 3. The Delassus matrix W = H A^-1 H^T.
+  return constraints;
+}
+
+// H_c^T lambda added into the node wrenches (prescribed nodes take none).
+void RodContactSolver::spread(const Constraint& c, const Vector3d& lambda, std::vector<Vector6d>& wrench) const {
+  const ContactJacobian& j = c.jacobian;
+  const auto a = static_cast<std::size_t>(j.node_a);
+  const auto b = static_cast<std::size_t>(j.node_b);
+  if (!prescribed_[a]) wrench[a] += j.block_a.transpose() * lambda;
+  if (!prescribed_[b]) wrench[b] += j.block_b.transpose() * lambda;
+}
+
+// 4. The Delassus matrix W = H A^-1 H^T of the contacts that can move, its conditioning for the messages, its
+// inertia (an indefinite W marks an unstable free motion) and its regularisation.
+RodContactSolver::Compliance RodContactSolver::delassus(const BlockTridiagonal& matrix,
+                                                        const std::vector<Constraint>& constraints) {
   const std::size_t k = constraints.size();
-  std::vector<Vector6d> rhs(static_cast<std::size_t>(n));
-  auto spread = [&](std::size_t c, const Vector3d& lambda) {  // H_c^T lambda into the node wrenches
-    const ContactJacobian& j = constraints[c].jacobian;
-    const auto a = static_cast<std::size_t>(j.node_a);
-    const auto b = static_cast<std::size_t>(j.node_b);
-    if (!prescribed[a]) rhs[a] += j.block_a.transpose() * lambda;
-    if (!prescribed[b]) rhs[b] += j.block_b.transpose() * lambda;
-  };
+  std::vector<Vector6d> rhs(prescribed_.size());
   Eigen::VectorXd free_motion(static_cast<Eigen::Index>(3 * k));
   for (std::size_t c = 0; c < k; ++c)
     free_motion.segment<3>(static_cast<Eigen::Index>(3 * c)) = constraints[c].free_motion;
-  Eigen::MatrixXd delassus(static_cast<Eigen::Index>(3 * k), static_cast<Eigen::Index>(3 * k));
+  Eigen::MatrixXd all(static_cast<Eigen::Index>(3 * k), static_cast<Eigen::Index>(3 * k));
   // The responses are read at the contacts' nodes only, from the first contact's element on: each solve sweeps
   // from its own contact forward and back to there.
   int needed = constraints[0].jacobian.node_a;
@@ -201,31 +216,32 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
   for (std::size_t c = 0; c < k; ++c) {
     for (int j = 0; j < 3; ++j) {
       for (std::size_t i = static_cast<std::size_t>(needed); i < rhs.size(); ++i) rhs[i].setZero();
-      spread(c, Vector3d::Unit(j));
+      spread(constraints[c], Vector3d::Unit(j), rhs);
       matrix.solve_from(rhs, needed, constraints[c].jacobian.node_a);  // displacement per unit contact force
       for (std::size_t d = 0; d < k; ++d) {
         const ContactJacobian& jd = constraints[d].jacobian;
         const Vector3d response = jd.block_a * rhs[static_cast<std::size_t>(jd.node_a)] +
                                   jd.block_b * rhs[static_cast<std::size_t>(jd.node_b)];
-        delassus.block<3, 1>(static_cast<Eigen::Index>(3 * d), static_cast<Eigen::Index>(3 * c + j)) = response;
+        all.block<3, 1>(static_cast<Eigen::Index>(3 * d), static_cast<Eigen::Index>(3 * c + j)) = response;
       }
     }
   }
   // The Newton matrix is not exactly symmetric away from equilibrium; the contact problem uses its symmetric part.
-  delassus = 0.5 * (delassus + delassus.transpose()).eval();
+  all = 0.5 * (all + all.transpose()).eval();
 
   // A contact that only touches prescribed nodes cannot be moved by its force: it is left out.
-  const double largest = delassus.diagonal().cwiseAbs().maxCoeff();
-  std::vector<Eigen::Index> active;
+  Compliance out;
+  const double largest = all.diagonal().cwiseAbs().maxCoeff();
   for (std::size_t c = 0; c < k; ++c) {
     const auto i = static_cast<Eigen::Index>(3 * c);
-    if (delassus(i, i) > 1e-12 * largest) active.insert(active.end(), {i, i + 1, i + 2});
+    if (all(i, i) > 1e-12 * largest) out.active.insert(out.active.end(), {i, i + 1, i + 2});
   }
-  Eigen::MatrixXd w = delassus(active, active);
-  const Eigen::VectorXd b = free_motion(active);
-  std::vector<double> mu(active.size() / 3, settings_.friction);
+  out.w = all(out.active, out.active);
+  out.b = free_motion(out.active);
 
   // The most nearly dependent pair of normal constraints, for the messages of a step that cannot be solved.
+  const std::vector<Eigen::Index>& active = out.active;
+  Eigen::MatrixXd& w = out.w;
   constraints_ = static_cast<int>(active.size() / 3);
   dependence_ = 0.0;
   for (std::size_t p = 0; p < active.size(); p += 3) {
@@ -240,67 +256,68 @@ std::vector<RodContact> RodContactSolver::correct(const Rod& rod, const RodState
     }
   }
 
-  // An unstable free motion (a tip magnet turned against the field while pressed on a wall, a buckling
-  // shaft) has an indefinite Newton matrix: the contact problem has no meaningful solution at this step size.
+  // An unstable free motion (a tip magnet turned against the field while pressed on a wall, a buckling shaft) has an
+  // indefinite Newton matrix: the contact problem has no meaningful solution at this step size.
   if (!active.empty()) {
     const Eigen::LDLT<Eigen::MatrixXd> inertia(w);
     const double scale = inertia.vectorD().cwiseAbs().maxCoeff();
     indefinite_ = inertia.vectorD().minCoeff() < -kIndefiniteTolerance * scale;
   }
-  // Dependent contacts (two on one element facing nearly the same way, a tip wedged between two walls, a corner)
-  // make W singular: their forces are not unique, and along the dependent direction a near-singular W turns
-  // round-off into forces without bound. Each contact gets a compliance of a small fraction of its own
-  // (a gap error of that fraction of the correction), which bounds the forces and picks the least-norm split.
+  // Dependent contacts (two on one element facing nearly the same way, a tip wedged between two walls, a corner) make
+  // W singular: their forces are not unique, and along the dependent direction a near-singular W turns round-off
+  // into forces without bound. Each contact gets a compliance of a small fraction of its own (a gap error of that
+  // fraction of the correction), which bounds the forces and picks the least-norm split.
   for (Eigen::Index i = 0; i < w.rows(); ++i) w(i, i) += kRegularisation * w(i - i % 3, i - i % 3);
+  return out;
+}
 
-  // 4. Coulomb friction on gaps and step displacements.
+// 5. Coulomb friction on gaps and step displacements; the first pass starts from the last accepted step's forces on
+// the same contacts. Returns the 3k impulses (zero for the contacts left out).
+Eigen::VectorXd RodContactSolver::solve_friction(const Rod& rod, const RodState& state,
+                                                 const std::vector<Constraint>& constraints, const Compliance& c,
+                                                 bool first_pass) const {
+  Eigen::VectorXd impulse = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * constraints.size()));
+  if (c.active.empty()) return impulse;
   FrictionSolverOptions solver;
   solver.tolerance = 1e-9;
   solver.max_iterations = 5000;
-  Eigen::VectorXd impulse = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * k));
-  // Warm start (first pass): the last accepted step's force on the same contact.
   Eigen::VectorXd start_impulse;
-  std::vector<RodContact> earlier;
-  for (const Constraint& c : acting_) earlier.push_back(c.record);
-  const std::vector<RodContact>& guess = first_pass ? previous_ : earlier;
-  if (!guess.empty() && !active.empty()) start_impulse = warm_start(rod, state, constraints, guess)(active);
-  if (!active.empty()) {
-    const FrictionSolution reduced = solve_coulomb_friction(w, b, mu, start_impulse, solver);
-    impulse(active) = reduced.impulse;
-  }
+  if (first_pass && !previous_.empty()) start_impulse = warm_start(rod, state, constraints, previous_)(c.active);
+  const std::vector<double> mu(c.active.size() / 3, settings_.friction);
+  const FrictionSolution reduced = solve_coulomb_friction(c.w, c.b, mu, start_impulse, solver);
+  impulse(c.active) = reduced.impulse;
+  return impulse;
+}
 
-  // 5. The step's correction A^-1 H^T lambda; the state moves by its change since the last pass. The forces are
-  // put exactly into their cones (the active-set solve meets the cone to its tolerance only): they are the forces
-  // whose correction the state then carries, to the solver's tolerance.
-  std::vector<Constraint> acting;
-  for (auto& r : rhs) r.setZero();
-  for (std::size_t c = 0; c < k; ++c) {
+// 6. The step's correction A^-1 H^T lambda applied to the state. The forces are put exactly into their cones (the
+// active-set solve meets the cone to its tolerance only): they are the forces whose correction the state then
+// carries, to the solver's tolerance.
+std::vector<RodContact> RodContactSolver::apply(const Rod& rod, RodState& state, const BlockTridiagonal& matrix,
+                                                const std::vector<Constraint>& constraints,
+                                                const Eigen::VectorXd& impulse) {
+  const std::size_t found = constraints.size();
+  std::vector<Vector6d> rhs(prescribed_.size(), Vector6d::Zero());
+  std::vector<RodContact> contacts;
+  for (std::size_t c = 0; c < constraints.size(); ++c) {
     const auto o = static_cast<Eigen::Index>(3 * c);
     const Vector3d lambda = project_onto_friction_cone(impulse.segment<3>(o), settings_.friction);
     if (!(lambda[0] > 0.0)) continue;
-    spread(c, lambda);
-    Constraint& out = acting.emplace_back(constraints[c]);
-    out.record.force = out.frame.transpose() * lambda;
-    out.record.normal_force = lambda[0];
-    if (c < found) {  // a pressed contact found now: how deep the state this pass corrected was in the wall
-      const double radius = rod.elements[static_cast<std::size_t>(out.record.segment)].outer_radius;
-      deepest_ = std::min(deepest_, out.record.gap - settings_.distance);
-      deepest_relative_ = std::min(deepest_relative_, (out.record.gap - settings_.distance) / radius);
+    spread(constraints[c], lambda, rhs);
+    RodContact& out = contacts.emplace_back(constraints[c].record);
+    out.force = constraints[c].frame.transpose() * lambda;
+    out.normal_force = lambda[0];
+    if (c < found) {  // how deep the state this pass corrected was in the wall
+      const double radius = rod.elements[static_cast<std::size_t>(out.segment)].outer_radius;
+      deepest_ = std::min(deepest_, out.gap - settings_.distance);
+      deepest_relative_ = std::min(deepest_relative_, (out.gap - settings_.distance) / radius);
     }
   }
   matrix.solve(rhs);
-  for (int i = 0; i < n; ++i) {
-    const auto u = static_cast<std::size_t>(i);
-    if (prescribed[u]) continue;
-    const Vector6d change = rhs[u] - correction_[u];
-    state.position[u] += change.head<3>();
-    state.orientation[u] = (state.orientation[u] * so3::exp(change.tail<3>())).normalized();
+  for (std::size_t u = 0; u < rhs.size(); ++u) {
+    if (prescribed_[u]) continue;
+    state.position[u] += rhs[u].head<3>();
+    state.orientation[u] = (state.orientation[u] * so3::exp(rhs[u].tail<3>())).normalized();
   }
-  correction_ = std::move(rhs);
-  acting_ = std::move(acting);
-  std::vector<RodContact> contacts;
-  contacts.reserve(acting_.size());
-  for (const Constraint& c : acting_) contacts.push_back(c.record);
   return contacts;
 }
 

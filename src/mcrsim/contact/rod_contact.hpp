@@ -1,12 +1,16 @@
 #pragma once
-// Frictional contact of the rod with the environment meshes, as constraints on the free motion (paper Sec. II-B):
-//   1. detection: capsules of the rod's outer radius between nodes against the meshes' AABB tree;
-//   2. compliance: the Delassus matrix W = H A^-1 H^T from the factorised Newton matrix A of the free motion
-//      (one O(n) block-tridiagonal solve per contact direction);
-//   3. Coulomb friction: projected Gauss-Seidel on gaps (normal) and step displacements (tangential);
-//   4. correction: dq = A^-1 H^T lambda, so the corrected state closes every gap to `distance`.
-// Further passes on the corrected state solve for the forces that close what the earlier passes left open; each
-// pass's forces act at their own points and are returned as their own contacts, each inside its friction cone.
+// Frictional contact of the rod with the environment meshes, as constraints on the free motion (paper Sec. II-B).
+// correct() is these steps, each a member function below:
+//   1. detect: capsules of the rod's outer radius between nodes against the meshes' AABB tree;
+//   2. select: per segment the closest candidate of each distinct wall direction;
+//   3. constrain: each contact's frame, Jacobian H, gap and tangential slide at the free motion;
+//   4. delassus: the compliance W = H A^-1 H^T from the factorised Newton matrix A of the free motion (one O(n)
+//      block-tridiagonal solve per contact direction), regularised;
+//   5. solve_friction: Coulomb friction on gaps (normal) and step displacements (tangential), projected
+//      Gauss-Seidel ended by an active-set refinement (friction_solver.hpp);
+//   6. apply: dq = A^-1 H^T lambda, so the corrected state closes every gap to `distance`.
+// A further pass on the corrected state solves for the forces that close what the earlier passes left open, from
+// the corrected state's own gaps; each pass's forces are returned as their own contacts, each inside its cone.
 #include <Eigen/Core>
 #include <cmath>
 #include <string>
@@ -107,10 +111,30 @@ class RodContactSolver {
     Eigen::Vector3d free_motion;  // gap less the contact distance, tangential slide; at the free motion, m
     RodContact record;
   };
+  // The contacts' compliance: W and the free motion b of the contacts that can move (`active`: their rows in the
+  // 3k-vector of all constraints).
+  struct Compliance {
+    Eigen::MatrixXd w;
+    Eigen::VectorXd b;
+    std::vector<Eigen::Index> active;
+  };
+  // The steps of correct(), in order (see the top of this file).
+  void detect(const Rod& rod, const RodState& state, bool first_pass);
+  std::vector<const ContactCandidate*> select(const Rod& rod, const RodState& start) const;
+  std::vector<Constraint> constrain(const Rod& rod, const RodState& start, const RodState& state,
+                                    const std::vector<const ContactCandidate*>& kept) const;
+  Compliance delassus(const BlockTridiagonal& matrix, const std::vector<Constraint>& constraints);
+  Eigen::VectorXd solve_friction(const Rod& rod, const RodState& state, const std::vector<Constraint>& constraints,
+                                 const Compliance& compliance, bool first_pass) const;
+  std::vector<RodContact> apply(const Rod& rod, RodState& state, const BlockTridiagonal& matrix,
+                                const std::vector<Constraint>& constraints, const Eigen::VectorXd& impulse);
+  void spread(const Constraint& c, const Eigen::Vector3d& lambda, std::vector<Vector6d>& wrench) const;
   // The friction solve's starting forces, in each constraint's frame: the force of the same contact in `from`,
   // zero where there is none.
   Eigen::VectorXd warm_start(const Rod& rod, const RodState& state, const std::vector<Constraint>& constraints,
                              const std::vector<RodContact>& from) const;
+
+  std::vector<char> prescribed_;  // per node, this correct()'s prescribed nodes
 
   bool indefinite_ = false;
   double deepest_ = 0.0, deepest_relative_ = 0.0;
@@ -120,10 +144,6 @@ class RodContactSolver {
   double dependence_ = 0.0;
   int constraints_ = 0;
   std::vector<RodContact> previous_;
-  // This pass: the contacts whose forces act (positive normal force) and the correction they make,
-  // A^-1 H^T lambda (per node: world translation, body rotation vector).
-  std::vector<Constraint> acting_;
-  std::vector<Vector6d> correction_;
 };
 
 }  // namespace mcrsim
