@@ -1,6 +1,7 @@
 #include "mcrsim/soak/episode.hpp"
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -108,6 +109,15 @@ EpisodeResult run_episode(const SceneSlot& slot, long index, std::uint64_t seed,
   Findings findings;
   const auto start = std::chrono::steady_clock::now();
   const auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  // The budget is on the CPU time of this thread (the episode runs on one): a machine loaded by other work
+  // slows an episode's wall clock, not its CPU time, and must not turn a slow episode into a hang.
+  const auto thread_cpu = [] {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  };
+  const double cpu_start = thread_cpu();
+  const auto cpu = [&] { return thread_cpu() - cpu_start; };
   long step = 0;
   std::optional<Simulation> sim;
   try {
@@ -115,15 +125,15 @@ EpisodeResult run_episode(const SceneSlot& slot, long index, std::uint64_t seed,
     sim.emplace(scene, InputSchedule::load(folder / "inputs.csv"), slot.anatomy.get());
     const long steps = std::lround(settings.duration / scene.time_step);
     check_state(*sim, slot, settings, 0, findings);
-    // 3. Step by step, every invariant after every step, within the wall-clock budget.
+    // 3. Step by step, every invariant after every step, within the CPU-time budget.
     for (step = 1; step <= steps; ++step) {
       sim->step();
       check_state(*sim, slot, settings, step, findings);
       result.contact_records += static_cast<long>(sim->contacts().size());
-      if (wall() > settings.budget) {
+      if (cpu() > settings.budget) {
         std::ostringstream s;
-        s << "still running after " << wall() << " s of wall time at t = " << sim->time() << " s (step " << step
-          << " of " << steps << ")";
+        s << "still running after " << cpu() << " s of CPU time (" << wall() << " s of wall time) at t = "
+          << sim->time() << " s (step " << step << " of " << steps << ")";
         findings.add("hang", sim->time(), step, s.str());
         break;
       }

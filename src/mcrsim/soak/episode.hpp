@@ -34,7 +34,7 @@ enum class Injection {
 
 struct EpisodeSettings {
   double duration = 10.0;  // simulated s
-  double budget = 120.0;   // wall-clock s; beyond it the episode is stopped and reported as a hang
+  double budget = 120.0;   // s of the episode thread's CPU time; beyond it the episode is stopped, reported as a hang
   InputRanges ranges;
   CheckTolerances tolerances;
   Injection injection = Injection::none;
