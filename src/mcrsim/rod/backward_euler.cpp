@@ -295,10 +295,53 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
   }
 }
 
+// A Newton solve of one (sub)step, as docs/architecture.md describes it: a Newton increment from a fresh
+// factorisation; a damped step along it (Deuflhard's test); then either converged, or a chord step that keeps the
+// factorisation while the simplified corrections contract fast, or a fresh Newton matrix at the new iterate.
 bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double dt, const MagneticField& field,
                                   const StepLoads& loads, bool follow_chords, StepStats& stats) {
-  // Newton starts from the previous state (a constant-velocity predictor overshoots when a stiff rod whips);
-  // prescribed nodes start at their targets.
+  start_iterate(start, state, loads);
+  NewtonRun run;
+  assemble_into(start, state, dt, &field, loads, true, residual_, &matrix_);
+  run.norm = newton_increment(loads, run, stats);
+  for (;;) {
+    stats.increment = run.norm;
+    if (!run.chord) {
+      if (!std::isfinite(run.norm)) return false;  // a singular or non-finite solve: the step is cut
+      if (run.norm < settings_.newton_tolerance) {  // converged on a Newton increment
+        retract(state, increment_, 1.0, prescribed_, follow_chords);
+        return true;
+      }
+    }
+    const DampedStep step = damped_step(start, state, dt, field, loads, follow_chords, run);
+    if (step.too_small) return false;
+    if (run.factorisations == 1 && !run.chord) first_trial_accepted_ = step.accepted && step.scale == 1.0;
+    if (step.accepted) {
+      state.position.swap(trial_.position);
+      state.orientation.swap(trial_.orientation);
+      std::swap(residual_, trial_residual_);
+      if (converged_on_simplified(step, run)) {
+        finish_on_simplified(start, state, dt, field, loads, follow_chords, step, stats);
+        return true;
+      }
+      if (keeps_factorisation(step, run)) {  // chord Newton: the next correction from the same factorisation
+        std::swap(increment_, trial_increment_);
+        run.norm = step.simplified;
+        run.chord = true;
+        ++run.chord_steps;
+        continue;
+      }
+    }
+    if (run.factorisations >= settings_.max_iterations) return false;
+    fresh_matrix(start, state, dt, field, loads, step);
+    run.chord = false;
+    run.norm = newton_increment(loads, run, stats);
+  }
+}
+
+// The first iterate: the previous state (a constant-velocity predictor overshoots when a stiff rod whips), with the
+// prescribed nodes at their targets.
+void BackwardEulerStepper::start_iterate(const RodState& start, RodState& state, const StepLoads& loads) {
   const std::size_t n = state.position.size();
   state.position = start.position;
   state.orientation = start.orientation;
@@ -308,113 +351,105 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
     state.orientation[static_cast<std::size_t>(p.node)] = p.orientation;
     prescribed_[static_cast<std::size_t>(p.node)] = 1;
   }
-
-  auto right_hand_side = [&](const std::vector<Vector6d>& residual, std::vector<Vector6d>& rhs) {
-    for (std::size_t i = 0; i < n; ++i) rhs[i] = -residual[i];
-    for (const PrescribedNode& p : loads.prescribed) rhs[static_cast<std::size_t>(p.node)].setZero();
-  };
-  // Newton increment from residual_ and the freshly assembled matrix_: factorise, solve.
-  int factorisations = 0;
-  auto newton_increment = [&]() {
-    ++factorisations;
-    ++stats.iterations;
-    if (!matrix_.factor()) return std::numeric_limits<double>::infinity();
-    right_hand_side(residual_, increment_);
-    matrix_.solve(increment_);
-    const double norm = increment_norm(increment_, length_scale_);
-    return std::isfinite(norm) ? norm : std::numeric_limits<double>::infinity();
-  };
-
   pending_ = false;
   pending_assembly_ = false;
-  assemble_into(start, state, dt, &field, loads, true, residual_, &matrix_);
-  double norm = newton_increment();
-  // chord: increment_ is a simplified correction, solved with the factorisation of an earlier iterate.
-  bool chord = false;
-  int chord_steps = 0;
-  RodState& trial = trial_;
+}
+
+// -residual, zero at prescribed nodes (they take no increment).
+void BackwardEulerStepper::right_hand_side(const std::vector<Vector6d>& residual, std::vector<Vector6d>& rhs,
+                                           const StepLoads& loads) const {
+  for (std::size_t i = 0; i < rhs.size(); ++i) rhs[i] = -residual[i];
+  for (const PrescribedNode& p : loads.prescribed) rhs[static_cast<std::size_t>(p.node)].setZero();
+}
+
+// The Newton increment from residual_ and the freshly assembled matrix_: factorise, solve; its scaled norm (infinite
+// when the matrix is singular or the increment not finite).
+double BackwardEulerStepper::newton_increment(const StepLoads& loads, NewtonRun& run, StepStats& stats) {
+  ++run.factorisations;
+  ++stats.iterations;
+  if (!matrix_.factor()) return std::numeric_limits<double>::infinity();
+  right_hand_side(residual_, increment_, loads);
+  matrix_.solve(increment_);
+  const double norm = increment_norm(increment_, length_scale_);
+  return std::isfinite(norm) ? norm : std::numeric_limits<double>::infinity();
+}
+
+// Damped Newton with Deuflhard's natural monotonicity test: a step is taken when the simplified Newton correction at
+// the trial point (old factorisation, new residual) is smaller than this increment. Unlike a residual norm it does
+// not depend on how forces and torques, or stiff stretching and soft bending, are weighted against each other.
+// Trials are assembled with their residual only: the matrix of an accepted point is assembled only when a fresh
+// factorisation is needed. The trial is left in trial_, its simplified correction in trial_increment_.
+BackwardEulerStepper::DampedStep BackwardEulerStepper::damped_step(const RodState& start, const RodState& state,
+                                                                   double dt, const MagneticField& field,
+                                                                   const StepLoads& loads, bool follow_chords,
+                                                                   const NewtonRun& run) {
+  DampedStep step;
   for (;;) {
-    stats.increment = norm;
-    if (!chord) {
-      if (!std::isfinite(norm)) return false;
-      if (norm < settings_.newton_tolerance) {
-        retract(state, increment_, 1.0, prescribed_, follow_chords);
-        return true;
-      }
+    trial_.position = state.position;
+    trial_.orientation = state.orientation;
+    retract(trial_, increment_, step.scale, prescribed_, follow_chords);
+    // The first step from the start state rarely contracts fast enough for its factorisation to be kept: its trial
+    // is assembled with its matrix, as the next iterate's, unless the last solve's first full step was rejected (a
+    // snap-through under way, where that matrix is mostly thrown away).
+    const bool with_matrix = run.factorisations == 1 && !run.chord && step.scale == 1.0 && first_trial_accepted_;
+    step.speculated = with_matrix;
+    assemble_into(start, trial_, dt, &field, loads, false, trial_residual_, with_matrix ? &trial_matrix_ : nullptr);
+    right_hand_side(trial_residual_, trial_increment_, loads);
+    matrix_.solve(trial_increment_);
+    step.simplified = increment_norm(trial_increment_, length_scale_);
+    if (std::isfinite(step.simplified) && step.simplified <= (1.0 - 0.25 * step.scale) * run.norm) {
+      step.accepted = true;
+      return step;
     }
-    // Damped Newton with Deuflhard's natural monotonicity test: a step is taken when the simplified Newton
-    // correction at the trial point (old factorisation, new residual) is smaller than this increment. Unlike a
-    // residual norm it does not depend on how forces and torques, or stiff stretching and soft bending, are
-    // weighted against each other. Trials are assembled with their residual only: the matrix of an accepted
-    // point is assembled only when a fresh factorisation is needed.
-    double scale = 1.0;
-    double simplified = 0.0;
-    bool accepted = false;
-    bool speculated = false;  // the accepted trial's matrix is in trial_matrix_
-    for (;;) {
-      trial.position = state.position;
-      trial.orientation = state.orientation;
-      retract(trial, increment_, scale, prescribed_, follow_chords);
-      // The first step from the start state rarely contracts fast enough for its factorisation to be kept: its
-      // trial is assembled with its matrix, as the next iterate's, unless the last solve's first full step was
-      // rejected (a snap-through under way, where that matrix is mostly thrown away).
-      const bool with_matrix = factorisations == 1 && !chord && scale == 1.0 && first_trial_accepted_;
-      speculated = with_matrix;
-      assemble_into(start, trial, dt, &field, loads, false, trial_residual_, with_matrix ? &trial_matrix_ : nullptr);
-      right_hand_side(trial_residual_, trial_increment_);
-      matrix_.solve(trial_increment_);
-      simplified = increment_norm(trial_increment_, length_scale_);
-      if (std::isfinite(simplified) && simplified <= (1.0 - 0.25 * scale) * norm) {
-        accepted = true;
-        break;
-      }
-      if (chord) break;  // a simplified correction is not damped: a fresh Newton step from this state instead
-      // The simplified correction grows about as the cube of the step where the stretching of a large rotation
-      // increment dominates: the step is cut to where that model meets the test, by 2 to 4 at a time.
-      const double ratio = simplified / norm;
-      scale *= std::isfinite(ratio) ? std::clamp(std::cbrt(0.75 / ratio), 0.25, 0.5) : 0.25;
-      // A step that must be damped below 1/64 is cut instead: half the time step is cheaper than the residuals
-      // of a long search, and closer to the solution.
-      if (scale < kSmallestDamping) return false;
+    if (run.chord) return step;  // a simplified correction is not damped: a fresh Newton step from this state instead
+    // The simplified correction grows about as the cube of the step where the stretching of a large rotation
+    // increment dominates: the step is cut to where that model meets the test, by 2 to 4 at a time.
+    const double ratio = step.simplified / run.norm;
+    step.scale *= std::isfinite(ratio) ? std::clamp(std::cbrt(0.75 / ratio), 0.25, 0.5) : 0.25;
+    // A step that must be damped below 1/64 is cut instead: half the time step is cheaper than the residuals of a
+    // long search, and closer to the solution.
+    if (step.scale < kSmallestDamping) {
+      step.too_small = true;
+      return step;
     }
-    if (factorisations == 1 && !chord) first_trial_accepted_ = accepted && scale == 1.0;
-    if (accepted) {
-      state.position.swap(trial.position);
-      state.orientation.swap(trial.orientation);
-      std::swap(residual_, trial_residual_);
-      // Converged when a full step's simplified correction is below the tolerance and contracts (by 2 at least,
-      // so that what remains after it is smaller than the correction): the state takes that correction, and the
-      // matrix of the last iterate is assembled and factorised only if the contact solve asks for it.
-      if (scale == 1.0 && simplified < settings_.newton_tolerance && simplified <= 0.5 * norm) {
-        stats.increment = simplified;
-        if (speculated) {
-          pending_ = true;  // its matrix is in trial_matrix_
-        } else {
-          keep_last_iterate(start, state, dt, field, loads);
-        }
-        retract(state, trial_increment_, 1.0, prescribed_, follow_chords);
-        return true;
-      }
-      // While the simplified corrections contract fast, the factorisation is kept (chord Newton): each further
-      // iteration costs one residual and one solve instead of a matrix and its factorisation.
-      if (scale == 1.0 && factorisations > 1 && simplified <= kChordContraction * norm &&
-          chord_steps < settings_.max_iterations) {
-        std::swap(increment_, trial_increment_);
-        norm = simplified;
-        chord = true;
-        ++chord_steps;
-        continue;
-      }
-    }
-    // A fresh Newton matrix at the current state.
-    if (factorisations >= settings_.max_iterations) return false;
-    if (speculated && accepted) {
-      std::swap(matrix_, trial_matrix_);
-    } else {
-      assemble_into(start, state, dt, &field, loads, false, residual_, &matrix_);
-    }
-    chord = false;
-    norm = newton_increment();
+  }
+}
+
+// Converged when a full step's simplified correction is below the tolerance and contracts (by 2 at least, so that
+// what remains after it is smaller than the correction).
+bool BackwardEulerStepper::converged_on_simplified(const DampedStep& step, const NewtonRun& run) const {
+  return step.scale == 1.0 && step.simplified < settings_.newton_tolerance && step.simplified <= 0.5 * run.norm;
+}
+
+// While the simplified corrections contract fast, the factorisation is kept (chord Newton): each further iteration
+// costs one residual and one solve instead of a matrix and its factorisation.
+bool BackwardEulerStepper::keeps_factorisation(const DampedStep& step, const NewtonRun& run) const {
+  return step.scale == 1.0 && run.factorisations > 1 && step.simplified <= kChordContraction * run.norm &&
+         run.chord_steps < settings_.max_iterations;
+}
+
+// The state takes the last simplified correction; the matrix of the last iterate is assembled and factorised only
+// if the contact solve asks for it (newton_matrix()).
+void BackwardEulerStepper::finish_on_simplified(const RodState& start, RodState& state, double dt,
+                                                const MagneticField& field, const StepLoads& loads, bool follow_chords,
+                                                const DampedStep& step, StepStats& stats) {
+  stats.increment = step.simplified;
+  if (step.speculated) {
+    pending_ = true;  // its matrix is in trial_matrix_
+  } else {
+    keep_last_iterate(start, state, dt, field, loads);
+  }
+  retract(state, trial_increment_, 1.0, prescribed_, follow_chords);
+}
+
+// A fresh Newton matrix at the current iterate: the accepted trial's, when it was assembled with it, else assembled
+// now.
+void BackwardEulerStepper::fresh_matrix(const RodState& start, const RodState& state, double dt,
+                                        const MagneticField& field, const StepLoads& loads, const DampedStep& step) {
+  if (step.speculated && step.accepted) {
+    std::swap(matrix_, trial_matrix_);
+  } else {
+    assemble_into(start, state, dt, &field, loads, false, residual_, &matrix_);
   }
 }
 

@@ -90,6 +90,31 @@ class BackwardEulerStepper {
   // follow_chords: positions follow the rotation of the element chords to second order (see retract()).
   bool newton(const RodState& start, RodState& state, double dt, const MagneticField& field, const StepLoads& loads,
               bool follow_chords, StepStats& stats);
+  // The steps of newton() (backward_euler.cpp): where the iteration stands, and what one damped step found.
+  struct NewtonRun {
+    int factorisations = 0;
+    int chord_steps = 0;
+    bool chord = false;  // increment_ is a simplified correction from the factorisation of an earlier iterate
+    double norm = 0.0;   // scaled norm of increment_
+  };
+  struct DampedStep {
+    double scale = 1.0;        // of the increment
+    double simplified = 0.0;   // scaled norm of the simplified correction at the trial
+    bool accepted = false;     // the trial passed the monotonicity test
+    bool speculated = false;   // the trial was assembled with its matrix (in trial_matrix_)
+    bool too_small = false;    // damped below kSmallestDamping: the (sub)step is cut instead
+  };
+  void start_iterate(const RodState& start, RodState& state, const StepLoads& loads);
+  void right_hand_side(const std::vector<Vector6d>& residual, std::vector<Vector6d>& rhs, const StepLoads& loads) const;
+  double newton_increment(const StepLoads& loads, NewtonRun& run, StepStats& stats);
+  DampedStep damped_step(const RodState& start, const RodState& state, double dt, const MagneticField& field,
+                         const StepLoads& loads, bool follow_chords, const NewtonRun& run);
+  bool converged_on_simplified(const DampedStep& step, const NewtonRun& run) const;
+  bool keeps_factorisation(const DampedStep& step, const NewtonRun& run) const;
+  void finish_on_simplified(const RodState& start, RodState& state, double dt, const MagneticField& field,
+                            const StepLoads& loads, bool follow_chords, const DampedStep& step, StepStats& stats);
+  void fresh_matrix(const RodState& start, const RodState& state, double dt, const MagneticField& field,
+                    const StepLoads& loads, const DampedStep& step);
   // Residual, and the Newton matrix when `matrix` is not null. Without a field the magnets' Jacobians are those
   // kept with the last iterate (the residual is then incomplete: only the matrix is used).
   void assemble_into(const RodState& start, const RodState& trial, double dt, const MagneticField* field,
