@@ -11,6 +11,7 @@
 #include "mcrsim/core/so3.hpp"
 #include "mcrsim/rod/forces/cosserat_element.hpp"
 #include "mcrsim/rod/forces/magnetic_dipole.hpp"
+#include "mcrsim/rod/forces/node_load.hpp"
 
 namespace mcrsim {
 
@@ -113,6 +114,19 @@ void add_element(BlockTridiagonal& m, int a, const ElementForces& ef) {
   m.diag(a + 1) += ef.tangent_bb;
 }
 
+// The node loads, listed once: static_forces, assemble_into and energy go through this list (in this order), each
+// with the part of RodEnergy its energy goes into. A new load is a NodeLoad and one line here.
+struct ListedLoad {
+  const NodeLoad& load;
+  double RodEnergy::*energy;
+};
+const std::vector<ListedLoad>& node_loads() {
+  static const GravityLoad gravity;
+  static const DipoleLoad magnets;
+  static const std::vector<ListedLoad> loads{{gravity, &RodEnergy::gravity}, {magnets, &RodEnergy::magnetic}};
+  return loads;
+}
+
 }  // namespace
 
 BackwardEulerStepper::BackwardEulerStepper(const Rod& rod, const StepperSettings& settings)
@@ -137,6 +151,8 @@ BackwardEulerStepper::BackwardEulerStepper(const Rod& rod, const StepperSettings
 
 void BackwardEulerStepper::static_forces(const RodState& state, const MagneticField& field,
                                          std::vector<Vector6d>& force, BlockTridiagonal* stiffness) const {
+  // Accumulated as a residual (minus the force, plus the stiffness), as the Newton assembly does, then negated:
+  // negation is exact, so the force has the bits of the sum of the negated terms.
   const int n = rod_.nodes();
   force.assign(static_cast<std::size_t>(n), Vector6d::Zero());
   if (stiffness) {
@@ -147,17 +163,13 @@ void BackwardEulerStepper::static_forces(const RodState& state, const MagneticFi
     const ElementForces ef =
         cosserat_element(state.position[a], state.orientation[a], state.position[a + 1], state.orientation[a + 1],
                          rod_.elements[a], stiffness ? Tangent::full : Tangent::none);
-    force[a] -= ef.gradient_a;
-    force[a + 1] -= ef.gradient_b;
+    force[a] += ef.gradient_a;
+    force[a + 1] += ef.gradient_b;
     if (stiffness) add_element(*stiffness, e, ef);
   }
-  for (std::size_t i = 0; i < force.size(); ++i) force[i].head<3>() += rod_.node_mass[i] * settings_.gravity;
-  for (const NodeDipole& d : rod_.dipoles) {
-    const auto i = static_cast<std::size_t>(d.node);
-    const DipoleWrench w = dipole_wrench(d, state.position[i], state.orientation[i], field, stiffness != nullptr);
-    force[i] += w.wrench;
-    if (stiffness) stiffness->diag(d.node) -= w.jacobian;
-  }
+  const LoadContext context{rod_, state, &field, settings_.gravity, 0, nullptr};
+  for (const ListedLoad& l : node_loads()) l.load.add(context, force, stiffness);
+  for (Vector6d& f : force) f = -f;
 }
 
 void BackwardEulerStepper::assemble(const RodState& start, const RodState& trial, double dt, const MagneticField& field,
@@ -271,20 +283,9 @@ MCRSIM_KERNEL void BackwardEulerStepper::assemble_into(const RodState& start, co
     }
   }
 
-  // 4. Gravity and magnetic wrenches.
-  for (std::size_t i = ufirst; i < un; ++i) residual[i].head<3>() -= rod_.node_mass[i] * settings_.gravity;
-  for (std::size_t k = 0; k < rod_.dipoles.size(); ++k) {
-    const NodeDipole& d = rod_.dipoles[k];
-    if (d.node < first) continue;
-    const auto i = static_cast<std::size_t>(d.node);
-    if (!field) {  // the matrix of the last iterate, from the Jacobians kept with it
-      if (with_matrix) matrix.diag(d.node) -= last_dipole_jacobians_[k];
-      continue;
-    }
-    const DipoleWrench w = dipole_wrench(d, trial.position[i], trial.orientation[i], *field, with_matrix);
-    residual[i] -= w.wrench;
-    if (with_matrix) matrix.diag(d.node) -= w.jacobian;
-  }
+  // 4. The node loads (gravity, the magnets' wrenches).
+  const LoadContext context{rod_, trial, field, settings_.gravity, first, &last_dipole_jacobians_};
+  for (const ListedLoad& l : node_loads()) l.load.add(context, residual, matrix_or_null);
 
   // 5. Loads held constant over the step.
   for (std::size_t i = ufirst; i < loads.node_wrench.size() && i < un; ++i) residual[i] -= loads.node_wrench[i];
@@ -539,12 +540,9 @@ RodEnergy BackwardEulerStepper::energy(const RodState& state, const MagneticFiel
   for (std::size_t i = 0; i < state.position.size(); ++i) {
     e.kinetic += 0.5 * rod_.node_mass[i] * state.velocity[i].squaredNorm();
     e.kinetic += 0.5 * state.angular_velocity[i].dot(rod_.node_inertia[i].cwiseProduct(state.angular_velocity[i]));
-    e.gravity -= rod_.node_mass[i] * settings_.gravity.dot(state.position[i]);
   }
-  for (const NodeDipole& d : rod_.dipoles) {
-    const auto i = static_cast<std::size_t>(d.node);
-    e.magnetic += dipole_wrench(d, state.position[i], state.orientation[i], field, false).energy;
-  }
+  const LoadContext context{rod_, state, &field, settings_.gravity, 0, nullptr};
+  for (const ListedLoad& l : node_loads()) e.*l.energy += l.load.energy(context);
   return e;
 }
 
