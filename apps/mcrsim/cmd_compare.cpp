@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cli_checks.hpp"
+#include "comparison_flags.hpp"
 #include "commands.hpp"
 #include "mcrsim/analysis/comparison_plot.hpp"
 #include "mcrsim/analysis/tip_comparison.hpp"
@@ -20,10 +21,7 @@ namespace {
 struct CompareArgs {
   std::string experiment;
   std::string simulation;
-  std::vector<double> window;
-  double sim_shift = 0.0;
-  double resample = 0.3;
-  std::vector<double> offset;
+  ComparisonFlags comparison;
   std::vector<double> waypoints;
   bool json = false;
   std::string plot_dir;
@@ -34,10 +32,7 @@ int run_compare(const CompareArgs& args) {
   const TipSeries experiment = read_tip_series(args.experiment);
   const TipSeries simulation = read_tip_series(args.simulation);
   CompareOptions options;
-  if (!args.window.empty()) options.window = Eigen::Vector2d(args.window[0], args.window[1]);
-  options.sim_shift = args.sim_shift;
-  options.resample_period = args.resample;
-  if (!args.offset.empty()) options.experiment_offset = {args.offset[0], args.offset[1]};
+  args.comparison.apply(options);
   options.waypoint_times = args.waypoints;
   const ComparisonResult result = compare_tip_series(experiment, simulation, options);
 
@@ -78,17 +73,7 @@ Command add_compare_command(CLI::App& parent) {
   auto args = std::make_shared<CompareArgs>();
   cmd->add_option("--experiment", args->experiment, "tracked tip (t,x,y,ang), a topic dump or a tip.csv")->required();
   cmd->add_option("--simulation", args->simulation, "simulated tip: tip.csv, a topic dump or t,x,y,ang")->required();
-  cmd->add_option("--window", args->window, "T0,T1: the experiment's time window, s")
-      ->delimiter(',')
-      ->expected(2)
-      ->check(finite_range(-1e6, 1e6));
-  cmd->add_option("--sim-shift", args->sim_shift, "s by which the simulation lags the experiment")
-      ->check(finite_range(-1e6, 1e6));
-  cmd->add_option("--resample", args->resample, "bin width, s")->capture_default_str()->check(positive(1e6));
-  cmd->add_option("--offset", args->offset, "DX,DY added to the experiment's x, y, m")
-      ->delimiter(',')
-      ->expected(2)
-      ->check(finite_range(-1e3, 1e3));
+  args->comparison.add_to(cmd);
   cmd->add_option("--waypoints", args->waypoints, "T1,T2,...: way-point times on the simulation clock, s")
       ->delimiter(',')
       ->check(finite_range(-1e6, 1e6));

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "cli_checks.hpp"
+#include "comparison_flags.hpp"
 #include "commands.hpp"
 #include "mcrsim/analysis/tip_series.hpp"
 #include "mcrsim/cluster/task_farm.hpp"
@@ -34,10 +35,7 @@ struct IdentifyArgs {
   std::string fit;
   std::vector<double> start;
   std::vector<std::string> bounds;
-  std::vector<double> window;
-  double sim_shift = 0.0;
-  double resample = 0.3;
-  std::vector<double> offset;
+  ComparisonFlags comparison;
   double position_weight = 1.0;
   double angle_weight = 1.0;
   int jobs = 0;
@@ -109,10 +107,7 @@ int run_identify(const IdentifyArgs& args, const cluster::Session& session) {
       }
       options.parameters.push_back(s);
     }
-    if (!args.window.empty()) options.compare.window = Eigen::Vector2d(args.window[0], args.window[1]);
-    options.compare.sim_shift = args.sim_shift;
-    options.compare.resample_period = args.resample;
-    if (!args.offset.empty()) options.compare.experiment_offset = {args.offset[0], args.offset[1]};
+    args.comparison.apply(options.compare);
     options.position_weight = args.position_weight;
     options.angle_weight = args.angle_weight;
     options.jobs = args.jobs;
@@ -187,17 +182,7 @@ Command add_identify_command(CLI::App& parent) {
       ->delimiter(',')
       ->check(finite());
   cmd->add_option("--bounds", args->bounds, "LO:HI per parameter (default: the admissible range)")->delimiter(',');
-  cmd->add_option("--window", args->window, "T0,T1: the experiment's time window, s")
-      ->delimiter(',')
-      ->expected(2)
-      ->check(finite_range(-1e6, 1e6));
-  cmd->add_option("--sim-shift", args->sim_shift, "s by which the simulation lags the experiment")
-      ->check(finite_range(-1e6, 1e6));
-  cmd->add_option("--resample", args->resample, "bin width, s")->capture_default_str()->check(positive(1e6));
-  cmd->add_option("--offset", args->offset, "DX,DY added to the experiment's x, y, m")
-      ->delimiter(',')
-      ->expected(2)
-      ->check(finite_range(-1e3, 1e3));
+  args->comparison.add_to(cmd);
   cmd->add_option("--position-weight", args->position_weight, "weight of the squared position error, per mm^2")
       ->capture_default_str()
       ->check(finite_range(0.0, 1e12));

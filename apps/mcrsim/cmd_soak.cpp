@@ -48,7 +48,8 @@ Command add_soak_command(CLI::App& parent) {
   cmd->add_option("--duration", s.episode.duration, "Simulated time per episode, s")
       ->capture_default_str()
       ->check(positive(3600.0));
-  cmd->add_option("--budget", s.episode.budget, "CPU time per episode (of the thread running it) before it counts as a hang, s")
+  cmd->add_option("--budget", s.episode.budget,
+                  "CPU time per episode (of the thread running it) before it counts as a hang, s")
       ->capture_default_str()
       ->check(positive(86400.0));
   cmd->add_option("--jobs,-j", s.jobs, "Episodes run at once (0: every hardware thread)")

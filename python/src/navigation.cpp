@@ -106,7 +106,8 @@ void NavigationTask::reset(std::optional<std::uint64_t> seed, std::optional<Epis
   }
   if (parameters) p = *parameters;
   if (p.anatomy_variant < 0 || (p.anatomy_variant > 0 && !anatomy::is_variable(anatomy_name_))) {
-    throw std::invalid_argument("anatomy_variant: expected 0, or k > 0 for a vessel anatomy (aortic_arch, ica_aneurysm)");
+    throw std::invalid_argument(
+        "anatomy_variant: expected 0, or k > 0 for a vessel anatomy (aortic_arch, ica_aneurysm)");
   }
   if (p.stiffness_scale <= 0.0 || p.remanence_scale < 0.0 || p.field_magnitude < 0.0 || p.field_magnitude > 1.0 ||
       p.friction < 0.0 || p.friction > 2.0 || !std::isfinite(p.stiffness_scale + p.remanence_scale + p.friction)) {

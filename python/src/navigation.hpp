@@ -98,7 +98,7 @@ class NavigationTask {
 
  private:
   void build(const EpisodeParameters& p);
-  void use_anatomy(int variant);  // the anatomy, target and path of that variant
+  void use_anatomy(int variant);                     // the anatomy, target and path of that variant
   double project(const Eigen::Vector3d& tip) const;  // arc length on the path near the last projection
   double uniform(double lo, double hi);
 

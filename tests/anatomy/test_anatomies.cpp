@@ -298,7 +298,6 @@ TEST(IcaAneurysm, VesselAndSacHaveTheirSizesAndTheSiphonItsTurns) {
   EXPECT_GT(hairpin, 150.0 / 180.0 * std::numbers::pi);
 }
 
-
 // ---- Dimension variants (domain randomisation) ---------------------------------------------------
 
 TEST(Dimensions, VariantsAreDrawnWithinTheCitedRangesAndTheNominalOneIsTheDefault) {

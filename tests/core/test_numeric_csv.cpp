@@ -9,6 +9,7 @@
 #include <functional>
 #include <string>
 
+#include "error_message.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/core/numeric_csv.hpp"
 
@@ -17,14 +18,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string message_of(const std::function<void()>& body) {
-  try {
-    body();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using test::input_error_message;
 
 TEST(NumericCsv, ReadsValuesLinesAndHeader) {
   const NumericCsv csv = parse_numeric_csv(" t , x\r\n\n0, +1.5\r\n  \n1e-3,-2\n", "a.csv");
@@ -44,20 +38,20 @@ TEST(NumericCsv, ReadsValuesLinesAndHeader) {
 }
 
 TEST(NumericCsv, ErrorsNameFileLineColumnAndExpectation) {
-  EXPECT_THAT(message_of([] { parse_numeric_csv("t,x\n0,abc\n", "a.csv"); }),
+  EXPECT_THAT(input_error_message([] { parse_numeric_csv("t,x\n0,abc\n", "a.csv"); }),
               HasSubstr("a.csv: line 2, column 2 (x): expected a finite number, got 'abc'"));
-  EXPECT_THAT(message_of([] { parse_numeric_csv("t,x\n0,nan\n", "a.csv"); }),
+  EXPECT_THAT(input_error_message([] { parse_numeric_csv("t,x\n0,nan\n", "a.csv"); }),
               HasSubstr("line 2, column 2 (x): expected a finite number, got 'nan'"));
-  EXPECT_THAT(message_of([] { parse_numeric_csv("t,x\n0,\n", "a.csv"); }),
+  EXPECT_THAT(input_error_message([] { parse_numeric_csv("t,x\n0,\n", "a.csv"); }),
               HasSubstr("line 2, column 2 (x): expected a finite number, got ''"));
-  EXPECT_THAT(message_of([] { parse_numeric_csv("t,x\n0,1,2\n", "a.csv"); }),
+  EXPECT_THAT(input_error_message([] { parse_numeric_csv("t,x\n0,1,2\n", "a.csv"); }),
               HasSubstr("line 2: expected 2 comma-separated values (3 found)"));
-  EXPECT_THAT(message_of([] { parse_numeric_csv("t,,x\n", "a.csv"); }),
+  EXPECT_THAT(input_error_message([] { parse_numeric_csv("t,,x\n", "a.csv"); }),
               HasSubstr("line 1, column 2: expected a column name in the header"));
-  EXPECT_THAT(message_of([] { parse_numeric_csv("\n\n", "a.csv"); }), HasSubstr("expected a header line"));
-  EXPECT_THAT(message_of([] { parse_numeric_csv("t,x\n0,1\n", "a.csv").require("y", "tip y, m"); }),
+  EXPECT_THAT(input_error_message([] { parse_numeric_csv("\n\n", "a.csv"); }), HasSubstr("expected a header line"));
+  EXPECT_THAT(input_error_message([] { parse_numeric_csv("t,x\n0,1\n", "a.csv").require("y", "tip y, m"); }),
               HasSubstr("a.csv: line 1 (header): expected a column 'y' (tip y, m)"));
-  EXPECT_THAT(message_of([] { read_numeric_csv("/nonexistent/mcrsim/file.csv"); }),
+  EXPECT_THAT(input_error_message([] { read_numeric_csv("/nonexistent/mcrsim/file.csv"); }),
               HasSubstr("file.csv: expected a readable file"));
 }
 
@@ -67,10 +61,10 @@ TEST(NumericCsv, EmptyCellsWhereAllowedAreCheckedOnUse) {
   EXPECT_TRUE(std::isnan(csv.values(0, 2)));
   EXPECT_EQ(csv.at(0, 1), 2.0);
   EXPECT_EQ(csv.at(1, 2), 5.0);
-  EXPECT_THAT(message_of([&] { csv.at(0, 2); }),
+  EXPECT_THAT(input_error_message([&] { csv.at(0, 2); }),
               HasSubstr("grid.csv: line 2, column 3 (bx): expected a number, got an empty cell"));
   // A cell that is not a number is still an error at once.
-  EXPECT_THAT(message_of([] { parse_numeric_csv("x\n1e\n", "g.csv", {.allow_empty_cells = true}); }),
+  EXPECT_THAT(input_error_message([] { parse_numeric_csv("x\n1e\n", "g.csv", {.allow_empty_cells = true}); }),
               HasSubstr("line 2, column 1 (x): expected a finite number, got '1e'"));
 }
 

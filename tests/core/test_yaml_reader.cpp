@@ -7,6 +7,7 @@
 #include <functional>
 #include <string>
 
+#include "error_message.hpp"
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/core/yaml_reader.hpp"
 
@@ -16,14 +17,7 @@ namespace {
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-std::string message_of(const std::function<void()>& body) {
-  try {
-    body();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+using test::input_error_message;
 
 TEST(YamlReader, ReadsNumbersVectorsPosesAndNestedMaps) {
   const YamlReader r = YamlReader::from_string(
@@ -47,26 +41,32 @@ TEST(YamlReader, ReadsNumbersVectorsPosesAndNestedMaps) {
 TEST(YamlReader, ErrorsNameTheFileTheKeyPathAndWhatWasExpected) {
   const YamlReader r = YamlReader::from_string("outer: {inner: {d: -1, word: x, nan: .nan}}\n", "my.yaml");
   const YamlReader inner = r.map("outer").map("inner");
-  EXPECT_THAT(message_of([&] { inner.number("d", Range{0.0, 1.0, "a diameter in metres, 0 .. 1"}); }),
+  EXPECT_THAT(input_error_message([&] {
+                inner.number("d", Range{0.0, 1.0, "a diameter in metres, 0 .. 1"});
+              }),
               AllOf(HasSubstr("my.yaml"), HasSubstr("outer.inner.d"), HasSubstr("a diameter in metres")));
-  EXPECT_THAT(message_of([&] { inner.number("word"); }), AllOf(HasSubstr("outer.inner.word"), HasSubstr("x")));
-  EXPECT_THAT(message_of([&] { inner.number("nan"); }), HasSubstr("outer.inner.nan"));
-  EXPECT_THAT(message_of([&] { inner.number("absent"); }), HasSubstr("outer.inner.absent"));
-  EXPECT_THAT(message_of([&] { inner.choice("word", {"a", "b"}, "a"); }), AllOf(HasSubstr("a"), HasSubstr("b")));
+  EXPECT_THAT(input_error_message([&] { inner.number("word"); }), AllOf(HasSubstr("outer.inner.word"), HasSubstr("x")));
+  EXPECT_THAT(input_error_message([&] { inner.number("nan"); }), HasSubstr("outer.inner.nan"));
+  EXPECT_THAT(input_error_message([&] { inner.number("absent"); }), HasSubstr("outer.inner.absent"));
+  EXPECT_THAT(input_error_message([&] {
+                inner.choice("word", {"a", "b"}, "a");
+              }),
+              AllOf(HasSubstr("a"), HasSubstr("b")));
 }
 
 TEST(YamlReader, UnknownKeysAreRejectedWithTheClosestKnownOne) {
   const YamlReader r = YamlReader::from_string("frction: 0.1\n", "s.yaml");
   EXPECT_EQ(r.number("friction", 0.0), 0.0);
-  EXPECT_THAT(message_of([&] { r.finish(); }), AllOf(HasSubstr("frction"), HasSubstr("friction")));
+  EXPECT_THAT(input_error_message([&] { r.finish(); }), AllOf(HasSubstr("frction"), HasSubstr("friction")));
   EXPECT_EQ(closest_match("frction", {"friction", "field"}), "friction");
   EXPECT_EQ(closest_match("zzzzzzzz", {"friction", "field"}), "");
 }
 
 TEST(YamlReader, MissingFilesAndBadSyntaxNameTheFile) {
-  EXPECT_THAT(message_of([] { YamlReader::load_file("/nonexistent/scene.yaml"); }),
+  EXPECT_THAT(input_error_message([] { YamlReader::load_file("/nonexistent/scene.yaml"); }),
               HasSubstr("/nonexistent/scene.yaml"));
-  EXPECT_THAT(message_of([] { YamlReader::from_string("a: [1, 2\n", "broken.yaml"); }), HasSubstr("broken.yaml"));
+  EXPECT_THAT(input_error_message([] { YamlReader::from_string("a: [1, 2\n", "broken.yaml"); }),
+              HasSubstr("broken.yaml"));
 }
 
 }  // namespace

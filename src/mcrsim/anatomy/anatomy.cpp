@@ -148,7 +148,9 @@ double default_voxel_size(const std::string& name) {
   throw std::invalid_argument("unknown anatomy '" + name + "'");
 }
 
-Anatomy generate(const std::string& name, const GeneratorOptions& options) { return generate(name, options, Dimensions{}); }
+Anatomy generate(const std::string& name, const GeneratorOptions& options) {
+  return generate(name, options, Dimensions{});
+}
 
 Anatomy generate(const std::string& name, const GeneratorOptions& options, const Dimensions& dimensions) {
   const DimensionRanges r = dimension_ranges(name);
@@ -285,8 +287,8 @@ Anatomy aortic_arch(const GeneratorOptions& options, const Dimensions& d) {
   const Centerline aorta(
       "aorta",
       {cp(d, 42, -30, -260, 10), cp(d, 42, -32, -200, 10), cp(d, 43, -33, -130, 10.5), cp(d, 44, -33, -60, 11),
-       cp(d, 45, -32, 0, 11.5), cp(d, 45, -30, 40, 12), cp(d, 42, -28, 60, 12), cp(d, 32, -22, 74, 12.5), cp(d, 15, -12, 78, 13),
-       cp(d, 0, -3, 68, 13.5), cp(d, -4, 0, 50, 14), cp(d, -3, 2, 25, 14), cp(d, 0, 0, 0, 14)},
+       cp(d, 45, -32, 0, 11.5), cp(d, 45, -30, 40, 12), cp(d, 42, -28, 60, 12), cp(d, 32, -22, 74, 12.5),
+       cp(d, 15, -12, 78, 13), cp(d, 0, -3, 68, 13.5), cp(d, -4, 0, 50, 14), cp(d, -3, 2, 25, 14), cp(d, 0, 0, 0, 14)},
       kSpacing);
   // The great vessels leave the top of the arch (type I: their origins at the level of the outer
   // curvature), BCA most proximal (towards the root), then LCC, then LSA.
@@ -307,12 +309,15 @@ Anatomy aortic_arch(const GeneratorOptions& options, const Dimensions& d) {
     return Centerline(name, control, kSpacing);
   };
   // Along the aorta's s the root lies beyond the arch top, so the BCA is at larger s than the LSA.
-  const Centerline bca = branch("BCA", s_top + 12 * mm * d.length_scale, {{-4, 2, 20}, {-10, 4, 40}, {-14, 5, 55}}, 6.0, 6.0);
+  const Centerline bca =
+      branch("BCA", s_top + 12 * mm * d.length_scale, {{-4, 2, 20}, {-10, 4, 40}, {-14, 5, 55}}, 6.0, 6.0);
   const Centerline lcc = branch("LCC", s_top, {{0, 1, 22}, {2, 2, 50}, {3, 2, 75}}, 3.75, 3.75);
-  const Centerline lsa = branch("LSA", s_top - 11 * mm * d.length_scale, {{3, -1, 18}, {10, -2, 38}, {22, -3, 50}}, 4.75, 4.75);
+  const Centerline lsa =
+      branch("LSA", s_top - 11 * mm * d.length_scale, {{3, -1, 18}, {10, -2, 38}, {22, -3, 50}}, 4.75, 4.75);
   const ImplicitPtr aorta_shape = tube(aorta);
-  const ImplicitPtr lumen = smooth_union(
-      {aorta_shape, tube(bca, TubeEnd::round), tube(lcc, TubeEnd::round), tube(lsa, TubeEnd::round)}, 3 * mm * d.radius_scale);
+  const ImplicitPtr lumen =
+      smooth_union({aorta_shape, tube(bca, TubeEnd::round), tube(lcc, TubeEnd::round), tube(lsa, TubeEnd::round)},
+                   3 * mm * d.radius_scale);
   a.mesh = polygonise(*lumen, {voxel(options, a.name)});
   a.centerlines = {aorta, bca, lcc, lsa};
   // 20 mm above the closed lower end, heading up the descending aorta.
@@ -332,12 +337,12 @@ Anatomy ica_aneurysm(const GeneratorOptions& options) { return ica_aneurysm(opti
 Anatomy ica_aneurysm(const GeneratorOptions& options, const Dimensions& d) {
   Anatomy a;
   a.name = "ica_aneurysm";
-  const Centerline ica(
-      "ICA",
-      {cp(d, 0, 0, 0, 2.3), cp(d, 0, 0, 20, 2.3), cp(d, 0, 1, 32, 2.2), cp(d, 1, 6, 40, 2.2), cp(d, 3, 16, 43, 2.1),
-       cp(d, 6, 26, 44, 2.1), cp(d, 8, 31, 49, 2.0), cp(d, 9, 31, 57, 2.0), cp(d, 10, 35, 62, 2.0), cp(d, 10, 44, 63, 2.0),
-       cp(d, 10, 52, 64, 1.9), cp(d, 10, 57, 68, 1.9), cp(d, 10, 54, 75, 1.8), cp(d, 10, 46, 79, 1.8), cp(d, 10, 39, 82, 1.8)},
-      kSpacing);
+  const Centerline ica("ICA",
+                       {cp(d, 0, 0, 0, 2.3), cp(d, 0, 0, 20, 2.3), cp(d, 0, 1, 32, 2.2), cp(d, 1, 6, 40, 2.2),
+                        cp(d, 3, 16, 43, 2.1), cp(d, 6, 26, 44, 2.1), cp(d, 8, 31, 49, 2.0), cp(d, 9, 31, 57, 2.0),
+                        cp(d, 10, 35, 62, 2.0), cp(d, 10, 44, 63, 2.0), cp(d, 10, 52, 64, 1.9), cp(d, 10, 57, 68, 1.9),
+                        cp(d, 10, 54, 75, 1.8), cp(d, 10, 46, 79, 1.8), cp(d, 10, 39, 82, 1.8)},
+                       kSpacing);
   // Apex of the anterior genu: the most anterior centerline point; the sac bulges forward from it and
   // reaches to half a radius from the centerline, which opens a neck of about 10 mm.
   std::size_t apex = 0;

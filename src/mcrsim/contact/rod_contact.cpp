@@ -163,7 +163,8 @@ std::vector<const ContactCandidate*> RodContactSolver::select(const Rod& rod, co
 
 // 3. The contacts as constraints: frame, Jacobian, and gap and tangential slide at the free motion.
 std::vector<RodContactSolver::Constraint> RodContactSolver::constrain(
-    const Rod& rod, const RodState& start, const RodState& state, const std::vector<const ContactCandidate*>& kept) const {
+    const Rod& rod, const RodState& start, const RodState& state,
+    const std::vector<const ContactCandidate*>& kept) const {
   // Generalised displacement of each node over the step: (dx world, body rotation vector).
   std::vector<Vector6d> moved(state.position.size());
   for (std::size_t i = 0; i < moved.size(); ++i) {

@@ -308,7 +308,7 @@ bool BackwardEulerStepper::newton(const RodState& start, RodState& state, double
   for (;;) {
     stats.increment = run.norm;
     if (!run.chord) {
-      if (!std::isfinite(run.norm)) return false;  // a singular or non-finite solve: the step is cut
+      if (!std::isfinite(run.norm)) return false;   // a singular or non-finite solve: the step is cut
       if (run.norm < settings_.newton_tolerance) {  // converged on a Newton increment
         retract(state, increment_, 1.0, prescribed_, follow_chords);
         return true;

@@ -98,11 +98,11 @@ class BackwardEulerStepper {
     double norm = 0.0;   // scaled norm of increment_
   };
   struct DampedStep {
-    double scale = 1.0;        // of the increment
-    double simplified = 0.0;   // scaled norm of the simplified correction at the trial
-    bool accepted = false;     // the trial passed the monotonicity test
-    bool speculated = false;   // the trial was assembled with its matrix (in trial_matrix_)
-    bool too_small = false;    // damped below kSmallestDamping: the (sub)step is cut instead
+    double scale = 1.0;       // of the increment
+    double simplified = 0.0;  // scaled norm of the simplified correction at the trial
+    bool accepted = false;    // the trial passed the monotonicity test
+    bool speculated = false;  // the trial was assembled with its matrix (in trial_matrix_)
+    bool too_small = false;   // damped below kSmallestDamping: the (sub)step is cut instead
   };
   void start_iterate(const RodState& start, RodState& state, const StepLoads& loads);
   void right_hand_side(const std::vector<Vector6d>& residual, std::vector<Vector6d>& rhs, const StepLoads& loads) const;

@@ -132,8 +132,8 @@ EpisodeResult run_episode(const SceneSlot& slot, long index, std::uint64_t seed,
       result.contact_records += static_cast<long>(sim->contacts().size());
       if (cpu() > settings.budget) {
         std::ostringstream s;
-        s << "still running after " << cpu() << " s of CPU time (" << wall() << " s of wall time) at t = "
-          << sim->time() << " s (step " << step << " of " << steps << ")";
+        s << "still running after " << cpu() << " s of CPU time (" << wall()
+          << " s of wall time) at t = " << sim->time() << " s (step " << step << " of " << steps << ")";
         findings.add("hang", sim->time(), step, s.str());
         break;
       }

@@ -18,10 +18,10 @@ namespace mcrsim {
 // What a load sees of the rod at one state.
 struct LoadContext {
   const Rod& rod;
-  const RodState& state;            // node positions and orientations
-  const MagneticField* field;       // null: the matrix of a kept iterate, from the Jacobians kept with it
-  const Eigen::Vector3d& gravity;   // m/s^2
-  int first = 0;                    // nodes before it carry no unknowns and are skipped
+  const RodState& state;           // node positions and orientations
+  const MagneticField* field;      // null: the matrix of a kept iterate, from the Jacobians kept with it
+  const Eigen::Vector3d& gravity;  // m/s^2
+  int first = 0;                   // nodes before it carry no unknowns and are skipped
   // With a null field: the magnets' wrench Jacobians kept with the iterate (one per rod dipole).
   const std::vector<Matrix6d>* kept_dipole_jacobians = nullptr;
 };
