@@ -1,43 +1,14 @@
 #pragma once
-// n navigation tasks stepped together by a small pool of threads. Each task is independent and deterministic,
-// so a batch gives the same numbers as the tasks stepped one after another, whatever thread runs which task.
-#include <condition_variable>
-#include <exception>
-#include <functional>
+// n navigation tasks stepped together by a team of threads (core/thread_team.hpp, the project's parallel loop). Each
+// task is independent and deterministic, so a batch gives the same numbers as the tasks stepped one after another,
+// whatever thread runs which task.
 #include <memory>
-#include <mutex>
-#include <thread>
 #include <vector>
 
+#include "mcrsim/core/thread_team.hpp"
 #include "navigation.hpp"
 
 namespace mcrsim::python {
-
-// Runs job(i) for i in [0, n) on `threads` workers (the caller's thread is one of them) and waits.
-class ThreadPool {
- public:
-  explicit ThreadPool(int threads);
-  ~ThreadPool();
-  ThreadPool(const ThreadPool&) = delete;
-  ThreadPool& operator=(const ThreadPool&) = delete;
-
-  // The first exception a job threw is rethrown here, after every job has ended.
-  void run(int n, const std::function<void(int)>& job);
-  int threads() const { return static_cast<int>(workers_.size()) + 1; }
-
- private:
-  void work();
-  void drain(std::unique_lock<std::mutex>& lock);
-
-  std::vector<std::thread> workers_;
-  std::mutex mutex_;
-  std::condition_variable wake_, finished_;
-  const std::function<void(int)>* job_ = nullptr;
-  int n_ = 0, next_ = 0, running_ = 0;
-  long generation_ = 0;
-  bool stop_ = false;
-  std::exception_ptr error_;
-};
 
 struct BatchStep {
   std::vector<double> observations;        // n x observation_size, after the auto-reset
@@ -51,7 +22,7 @@ class NavigationBatch {
 
   int size() const { return static_cast<int>(tasks_.size()); }
   NavigationTask& task(int i) { return *tasks_[static_cast<std::size_t>(i)]; }
-  int threads() const { return pool_.threads(); }
+  int threads() const { return team_.threads(); }
 
   // Resets every task (task i with seed seeds[i] when given, and parameters[i] or `randomization` for this
   // episode when given, as NavigationTask::reset); returns the n observations.
@@ -63,7 +34,7 @@ class NavigationBatch {
 
  private:
   std::vector<std::unique_ptr<NavigationTask>> tasks_;
-  ThreadPool pool_;
+  ThreadTeam team_;
 };
 
 }  // namespace mcrsim::python

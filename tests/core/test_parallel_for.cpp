@@ -9,6 +9,7 @@
 
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/core/parallel_for.hpp"
+#include "mcrsim/core/thread_team.hpp"
 
 namespace mcrsim {
 namespace {
@@ -53,6 +54,30 @@ TEST(ParallelFor, NoJobStartsAfterTheFirstErrorOnOneThread) {
                std::runtime_error);
   EXPECT_EQ(started.load(), 4);
   parallel_for(0, 4, [](std::size_t) { FAIL() << "no job for count 0"; });
+}
+
+TEST(ThreadTeam, RepeatedLoopsRunEveryJobOnceWithTheSameResultsAsOneThread) {
+  ThreadTeam team(2), alone(1);
+  EXPECT_EQ(team.threads(), 2);
+  for (int round = 0; round < 50; ++round) {
+    std::vector<double> a(9, 0.0), b(9, 0.0);
+    auto job = [&](std::vector<double>& out) {
+      return [&out, round](std::size_t k) {
+        for (int i = 0; i < 200 * (static_cast<int>(k) + 1); ++i) out[k] += std::cos(i * 0.001 * (round + 1));
+      };
+    };
+    team.run(a.size(), job(a));
+    alone.run(b.size(), job(b));
+    EXPECT_EQ(a, b);
+  }
+  EXPECT_THROW(team.run(4,
+                        [](std::size_t k) {
+                          if (k == 2) throw InputError("f", "k", "no 2");
+                        }),
+               InputError);
+  int serial = 0;
+  alone.run(4, [&](std::size_t k) { serial = serial * 10 + static_cast<int>(k) + 1; });
+  EXPECT_EQ(serial, 1234);
 }
 
 }  // namespace
