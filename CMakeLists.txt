@@ -22,6 +22,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
+include(cmake/ceres.cmake)
 include(cmake/python.cmake)
 
 # One static library per subsystem; `mcrsim::mcrsim` links them all.

@@ -38,12 +38,6 @@ nlohmann::json read_json(const fs::path& file) {
 }
 
 TEST(SoakCli, PlantedFaultGivesReproducersThatRunReplaysBitForBit) {
-#if defined(__SANITIZE_ADDRESS__)
-  // Known defect: with the planted fault, AddressSanitizer reports a heap-buffer-overflow (a read just before a
-  // 3-vector) in the friction solver's active-set refinement. Until it is fixed this test runs in the Release
-  // build only.
-  GTEST_SKIP() << "known AddressSanitizer report in the friction solver's active-set refinement";
-#endif
   const fs::path dir = mcrsim::test::fresh_folder("soak_cli/flipped");
   const std::string scenes = std::string(MCRSIM_SOURCE_DIR) + "/scenes";
   const Result r =

@@ -5,15 +5,6 @@ target_compile_definitions(test_web PRIVATE MCRSIM_CLI="$<TARGET_FILE:mcrsim_cli
 
 # The page in a real browser: headless Debian chromium driven by playwright-core (skips without node, the
 # bundled page or chromium).
-# In the sanitizer build the steered arch run meets a heap-buffer-overflow that AddressSanitizer reports in the
-# friction solver's active-set refinement (a read just before a 3-vector); until it is fixed there the browser test
-# runs in the Release build only.
-if(MCRSIM_SANITIZE)
-  add_test(NAME web_page_in_chromium COMMAND ${CMAKE_COMMAND} -E echo
-           "SKIPPED: known AddressSanitizer report in the friction solver's active-set refinement (see tests/web/CMakeLists.txt)")
-  set_tests_properties(web_page_in_chromium PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:")
-  return()
-endif()
 add_test(NAME web_page_in_chromium
          COMMAND ${CMAKE_COMMAND} -E env "NODE_PATH=${MCRSIM_NODE_MODULES}" "MCRSIM_CLI=$<TARGET_FILE:mcrsim_cli>"
                  "MCRSIM_SCENE=${PROJECT_SOURCE_DIR}/scenes/aortic_arch_medium.yaml"
