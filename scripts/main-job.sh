@@ -7,7 +7,12 @@ cd "$(dirname "$0")/.."
 scene=${1:-scenes/aortic_arch_medium.yaml}
 out=${2:-out/$(basename "$scene" .yaml)}
 scripts/install-deps.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+launcher=()
+if command -v ccache >/dev/null 2>&1; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
+fi
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}"
 cmake --build build -j2 --target mcrsim_cli
 mcrsim=./build/apps/mcrsim/mcrsim
 SECONDS=0
