@@ -59,7 +59,7 @@ LoadedMesh place_mesh(const TriangleMesh& in, const MeshPlacement& placement, co
   TriangleMesh& m = out.mesh;
   const Eigen::Matrix3d rotation = placement.orientation.normalized().toRotationMatrix();
   m.vertices.reserve(in.vertices.size());
-  for (const auto& v : in.vertices) m.vertices.push_back(rotation * (placement.scale * v) + placement.position);
+  for (const auto& v : in.vertices) m.vertices.emplace_back(rotation * (placement.scale * v) + placement.position);
   m.triangles = in.triangles;
   if (placement.flip_normals)
     for (auto& t : m.triangles) std::swap(t[1], t[2]);

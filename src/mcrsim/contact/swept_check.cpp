@@ -136,7 +136,7 @@ MCRSIM_KERNEL WallCrossing first_wall_crossing(const CollisionMesh& mesh, std::s
   }
 
   for (std::size_t i = 0; i + 1 < n; ++i) {
-    const Eigen::Vector3d a0 = old_nodes[i], b0 = old_nodes[i + 1];
+    const Eigen::Vector3d &a0 = old_nodes[i], &b0 = old_nodes[i + 1];
     const Eigen::Vector3d da = new_nodes[i] - a0, db = new_nodes[i + 1] - b0;
     Aabb box;
     box.grow(a0);
@@ -148,7 +148,7 @@ MCRSIM_KERNEL WallCrossing first_wall_crossing(const CollisionMesh& mesh, std::s
       // Every point of the moving segment is a convex combination of its four end positions: if
       // all four lie strictly on one side of the triangle's plane, nothing can touch it.
       const Eigen::Vector3d& normal = mesh.face_normal(t);
-      const Eigen::Vector3d v0 = mesh.vertex(t, 0);
+      const Eigen::Vector3d& v0 = mesh.vertex(t, 0);
       const double s0 = normal.dot(a0 - v0), s1 = normal.dot(b0 - v0), s2 = normal.dot(new_nodes[i] - v0),
                    s3 = normal.dot(new_nodes[i + 1] - v0);
       const double margin = 1e-12 * length_scale;
@@ -169,7 +169,7 @@ MCRSIM_KERNEL WallCrossing first_wall_crossing(const CollisionMesh& mesh, std::s
       // 3. The moving segment against the triangle's edges (edge-edge). Coplanarity of a(f) b(f)
       //    with the edge c d: ((a - c) x (b - c)) . (d - c) = 0, quadratic in f as the mesh is static.
       for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector3d c = mesh.vertex(t, k), d = mesh.vertex(t, (k + 1) % 3);
+        const Eigen::Vector3d &c = mesh.vertex(t, k), &d = mesh.vertex(t, (k + 1) % 3);
         const Eigen::Vector3d e = d - c;
         const Eigen::Vector3d u0 = a0 - c, w0 = b0 - c;
         // (u0 + f da) x (w0 + f db) = u0 x w0 + f (u0 x db + da x w0) + f^2 (da x db)

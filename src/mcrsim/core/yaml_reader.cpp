@@ -66,7 +66,7 @@ YamlReader YamlReader::from_string(const std::string& text, const std::string& f
 }
 
 YamlReader::YamlReader(YAML::Node node, std::string file, std::string path)
-    : node_(std::move(node)),
+    : node_(node),
       file_(std::move(file)),
       path_(std::move(path)),
       known_(std::make_shared<std::set<std::string, std::less<>>>()) {}

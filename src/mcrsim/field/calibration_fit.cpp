@@ -165,7 +165,7 @@ MpemCalibration initial_geometry(const std::vector<CalibrationMeasurement>& data
       const double z = 1 - 2 * (i + 0.5) / directions;
       const double phi = i * std::numbers::pi * (3 - std::sqrt(5.0));
       const double s = std::sqrt(1 - z * z);
-      candidates.push_back(centroid + radius * extent * Eigen::Vector3d(s * std::cos(phi), s * std::sin(phi), z));
+      candidates.emplace_back(centroid + radius * extent * Eigen::Vector3d(s * std::cos(phi), s * std::sin(phi), z));
     }
   }
   const Eigen::VectorXd y = stacked_fields(data);
@@ -249,7 +249,7 @@ CalibrationFitResult fit_calibration(const std::vector<CalibrationMeasurement>& 
   // solver can separate them.
   for (auto& coil : cal.coils) {
     const std::vector<MpemSource> given = coil.sources;
-    const MpemSource first = given.front();
+    const MpemSource& first = given.front();
     coil.sources.clear();
     for (int s = 0; s < options.sources_per_coil; ++s) {
       const auto index = static_cast<std::size_t>(s);

@@ -6,10 +6,10 @@ RodState straight_state(const Rod& rod, const Pose& base) {
   RodState s;
   const Eigen::Vector3d axis = base.orientation * Eigen::Vector3d::UnitX();
   for (double arc : rod.arc_length) {
-    s.position.push_back(base.position + arc * axis);
+    s.position.emplace_back(base.position + arc * axis);
     s.orientation.push_back(base.orientation);
-    s.velocity.push_back(Eigen::Vector3d::Zero());
-    s.angular_velocity.push_back(Eigen::Vector3d::Zero());
+    s.velocity.emplace_back(Eigen::Vector3d::Zero());
+    s.angular_velocity.emplace_back(Eigen::Vector3d::Zero());
   }
   return s;
 }
