@@ -97,13 +97,8 @@ void NavigationTask::reset(std::optional<std::uint64_t> seed, std::optional<Epis
   const double f = uniform(0.0, 1.0);
   if (r.friction_min <= r.friction_max) p.friction = r.friction_min + f * (r.friction_max - r.friction_min);
   const std::uint64_t pick = random_();
-  if (r.anatomy_variants > 0) {
-    if (!anatomy::is_variable(anatomy_name_)) {
-      throw std::invalid_argument("anatomy randomisation needs a vessel anatomy (aortic_arch, ica_aneurysm), not '" +
-                                  anatomy_name_ + "'");
-    }
+  if (r.anatomy_variants > 0)
     p.anatomy_variant = 1 + static_cast<int>(pick % static_cast<std::uint64_t>(r.anatomy_variants));
-  }
   if (parameters) p = *parameters;
   if (p.anatomy_variant < 0 || (p.anatomy_variant > 0 && !anatomy::is_variable(anatomy_name_))) {
     throw std::invalid_argument(

@@ -32,8 +32,7 @@ void parallel_for(std::size_t count, int threads, const std::function<void(std::
     for (std::size_t k = 0; k < count; ++k) job(k);
     return;
   }
-  tbb::task_arena arena(static_cast<int>(workers));
-  run_in(arena, count, job);
+  ThreadTeam(static_cast<int>(workers)).run(count, job);
 }
 
 struct ThreadTeam::Arena {
