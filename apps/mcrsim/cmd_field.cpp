@@ -32,7 +32,7 @@ Eigen::Vector3d vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; 
 int run_field(const FieldOptions& o) {
   std::shared_ptr<const ActuationModel> model;
   if (!o.system.empty()) {
-    model = std::make_shared<CoilSystem>(default_three_coil_system());
+    model = std::make_shared<CoilSystem>(builtin_coil_system(o.system));
   } else if (!o.calibration.empty()) {
     model = std::make_shared<MpemCalibration>(MpemCalibration::load(o.calibration));
   } else {
@@ -72,7 +72,7 @@ Command add_field_command(CLI::App& parent) {
       "field", "Actuation matrices A(p), G(p) of an eMNS at points (x,y,z CSV), or its field on a grid");
   sub->add_option("calibration", options->calibration, "MPEM calibration YAML (mag_manip format)");
   sub->add_option("--system", options->system, "a built-in coil system instead of a calibration")
-      ->check(CLI::IsMember({"default"}));
+      ->check(CLI::IsMember({"default", "eight_coil"}));
   sub->add_option("--points", options->points, "CSV with columns x,y,z (m)");
   sub->add_option("--out", options->out, "output CSV")->required();
   sub->add_flag("--grid", options->grid, "sample the field b on a grid instead (x,y,z,bx,by,bz)");

@@ -16,6 +16,7 @@
 #include "mcrsim/scene/scene.hpp"
 #include "mcrsim/sim/autopilot.hpp"
 #include "mcrsim/sim/run.hpp"
+#include "mcrsim/sim/simulation.hpp"
 
 namespace mcrsim::app {
 namespace {
@@ -54,15 +55,21 @@ Autopilot make_autopilot(const Scene& scene, const RunOptions& o, const anatomy:
 class ProgressBar {
  public:
   explicit ProgressBar(bool enabled) : enabled_(enabled) {}
-  void update(double t, double duration, long steps, double wall) {
+  void update(const Simulation& sim, double duration, double wall) {
+    const double t = sim.time();
+    const long steps = sim.totals().steps;
     if (!enabled_ || (wall - last_ < 0.1 && t < duration)) return;
     last_ = wall;
+    const SimulationTotals& n = sim.totals();
+    const std::string warnings = emns_warnings(n.saturated_steps, n.max_saturation_error, n.steps_outside_workspace,
+                                               n.commands_outside_workspace);
     const int width = 30;
     const double fraction = duration > 0 ? std::min(1.0, t / duration) : 1.0;
     const int filled = static_cast<int>(fraction * width);
     std::fprintf(stderr, "\r[%.*s%*s] %3.0f%%  t = %.2f / %.2f s  %.0f steps/s ", filled,
                  "==============================", width - filled, "", 100 * fraction, t, duration,
                  wall > 0 ? static_cast<double>(steps) / wall : 0.0);
+    if (!warnings.empty()) std::fprintf(stderr, " ! %s ", warnings.c_str());
     std::fflush(stderr);
   }
   void done() {
@@ -102,9 +109,14 @@ int run(const RunOptions& o) {
   ProgressBar progress(!o.quiet && isatty(STDERR_FILENO));
   const RunResult result = run_scene(
       scene, plan.inputs, plan.duration, o.out,
-      [&](double t, double duration, long steps, double wall) { progress.update(t, duration, steps, wall); },
-      controller, generated ? &*generated : nullptr);
+      [&](const Simulation& sim, double duration, double wall) { progress.update(sim, duration, wall); }, controller,
+      generated ? &*generated : nullptr);
   progress.done();
+  const std::string warnings = emns_warnings(result.saturated_steps, result.max_saturation_error,
+                                             result.steps_outside_workspace, result.commands_outside_workspace);
+  if (!warnings.empty()) {
+    std::fprintf(stderr, "warning: %s (see currents.csv and summary.json in %s)\n", warnings.c_str(), o.out.c_str());
+  }
   if (!result.finished()) throw SimulationError(result.error);
   if (!o.quiet) {
     const Eigen::Vector3d& tip = result.tip_position;

@@ -73,7 +73,11 @@ Expected expected(const std::string& scene) {
   if (scene == "aortic_arch_short.yaml") return {18.0, -0.06, 0.025};    // 16.54 s, -0.028, 12.1 mN
   if (scene == "aortic_arch_medium.yaml") return {17.5, -0.05, 0.017};   // 16.14 s, -0.002, 8.3 mN
   if (scene == "aortic_arch_long.yaml") return {17.5, -0.05, 0.019};     // 15.92 s, -0.000, 9.2 mN
-  if (scene == "ica_aneurysm_medium.yaml") return {19.0, -0.1, 17.0};    // 17.54 s, -0.047, 8.3 N
+  // The coil-driven scenes: the gradient force presses the magnets onto the plate's floor (planar) and towards the
+  // coils behind the patient (arch).
+  if (scene == "planar_calibration_coils.yaml") return {4.0, -0.05, 4e-3};    // 2.02 s, -0.006, 2.0 mN
+  if (scene == "aortic_arch_medium_coils.yaml") return {16.5, -0.05, 0.035};  // 8.18 s, -0.000, 17.7 mN
+  if (scene == "ica_aneurysm_medium.yaml") return {19.0, -0.1, 17.0};         // 17.54 s, -0.047, 8.3 N
   ADD_FAILURE() << "no expectations for " << scene;
   return {0.0, 0.0, 0.0};
 }
@@ -101,6 +105,8 @@ INSTANTIATE_TEST_SUITE_P(Planar, ShippedScenario,
 INSTANTIATE_TEST_SUITE_P(AorticArch, ShippedScenario,
                          testing::Values("aortic_arch_short.yaml", "aortic_arch_medium.yaml", "aortic_arch_long.yaml"),
                          scene_name);
+INSTANTIATE_TEST_SUITE_P(Coils, ShippedScenario,
+                         testing::Values("planar_calibration_coils.yaml", "aortic_arch_medium_coils.yaml"), scene_name);
 INSTANTIATE_TEST_SUITE_P(Carotid, ShippedScenario, testing::Values("ica_aneurysm_medium.yaml"), scene_name);
 
 }  // namespace

@@ -55,7 +55,8 @@ TEST(Snapshot, ContinuingFromALoadedStateIsBitIdenticalThroughContacts) {
   // Another simulation of the scene (its own eMNS), moved elsewhere first: the load replaces all of it.
   const Scene other_scene = load_scene(kScene);
   Simulation resumed(other_scene, InputSchedule::constant(other_scene.initial_field), &arch);
-  for (int k = 0; k < 10; ++k) resumed.step(InputSample{Eigen::Vector3d(0.0, 0.02, 0.0), 0.05, std::nullopt});
+  for (int k = 0; k < 10; ++k)
+    resumed.step(InputSample{Eigen::Vector3d(0.0, 0.02, 0.0), 0.05, std::nullopt, std::nullopt, std::nullopt});
   resumed.load_state(snapshot_from_bytes(saved));
   for (int k = 60; k < 150; ++k) resumed.step(push(k));
   expect_same(resumed, reference);

@@ -40,9 +40,10 @@ TEST(SoakRun, SameSeedSameReportEveryEpisodeCounted) {
   const SoakReport b = run_soak(short_run("b", 24, 0.4, "planar,free,random", 1));
   EXPECT_EQ(comparable(a).dump(), comparable(b).dump());
 
-  // Four shipped scenes and one random vessel, every episode counted once under its scene.
+  // Five shipped scenes (the planar ones, the coil-driven planar calibration among them, and the free instrument) and
+  // one random vessel, every episode counted once under its scene.
   const nlohmann::json j = a.to_json();
-  ASSERT_EQ(j["scenes"].size(), 5u);
+  ASSERT_EQ(j["scenes"].size(), 6u);
   long total = 0;
   for (const auto& [name, scene] : j["per_scene"].items()) total += scene["episodes"].get<long>();
   EXPECT_EQ(total, 24);

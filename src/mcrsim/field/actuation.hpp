@@ -14,7 +14,6 @@ namespace mcrsim {
 using FieldActuation = Eigen::Matrix<double, 3, Eigen::Dynamic>;  // A(p): T/A, column j = coil j
 using GradientActuation =
     Eigen::Matrix<double, 5, Eigen::Dynamic>;  // [dBx/dx dBx/dy dBx/dz dBy/dy dBy/dz] x n, T/(m A)
-using PackedGradient = Eigen::Matrix<double, 5, 1>;
 
 class ActuationModel {
  public:
@@ -29,6 +28,10 @@ class ActuationModel {
   virtual void background_field(const Eigen::Vector3d& p, Eigen::Vector3d& b, Eigen::Matrix3d& gradient) const;
   // Whether p lies in the volume the model is valid (calibrated) for.
   virtual bool in_workspace(const Eigen::Vector3d& p) const;
+  // The point of that volume nearest to p (p itself inside it, or for an unbounded model).
+  virtual Eigen::Vector3d nearest_in_workspace(const Eigen::Vector3d& p) const { return p; }
+  // The volume in words, e.g. "x -0.1..0.1 m, y -0.1..0.1 m, z -0.1..0.1 m"; empty when unbounded.
+  virtual std::string describe_workspace() const { return {}; }
   // The point the operator's field is commanded at by default (the paper's p0), model frame.
   virtual Eigen::Vector3d workspace_center() const;
   virtual std::string describe() const = 0;

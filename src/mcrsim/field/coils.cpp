@@ -258,3 +258,36 @@ CoilSystem default_three_coil_system() {
 }
 
 }  // namespace mcrsim
+
+namespace mcrsim {
+
+CoilSystem eight_coil_system() {
+  const double face_distance = 0.2;
+  std::vector<Winding> coils;
+  for (int ring = 0; ring < 2; ++ring) {
+    const double tilt = (ring == 0 ? 35.0 : 80.0) * std::numbers::pi / 180.0;
+    for (int j = 0; j < 4; ++j) {
+      const double azimuth = std::numbers::pi / 2.0 * j + (ring == 0 ? 0.0 : std::numbers::pi / 4.0);
+      Winding w;
+      w.axis =
+          Eigen::Vector3d(-std::sin(tilt) * std::cos(azimuth), -std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
+      w.radius = 0.06;
+      w.length = 0.15;
+      w.turns = 500;
+      w.core_gain = 5.0;
+      w.center = -(face_distance + 0.5 * w.length) * w.axis;
+      coils.push_back(w);
+    }
+  }
+  WorkspaceBox box;
+  box.min = Eigen::Vector3d::Constant(-0.08);
+  box.max = Eigen::Vector3d::Constant(0.08);
+  return CoilSystem("eight-coil system", std::move(coils), Eigen::VectorXd::Constant(8, 30.0), box);
+}
+
+CoilSystem builtin_coil_system(const std::string& name) {
+  if (name == "eight_coil") return eight_coil_system();
+  return default_three_coil_system();
+}
+
+}  // namespace mcrsim

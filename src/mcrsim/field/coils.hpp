@@ -45,6 +45,8 @@ class CoilSystem final : public ActuationModel {
   int coil_count() const override { return static_cast<int>(coils_.size()); }
   void coil_field(int coil, const Eigen::Vector3d& p, Eigen::Vector3d& b, Eigen::Matrix3d& gradient) const override;
   bool in_workspace(const Eigen::Vector3d& p) const override { return workspace_.contains(p); }
+  Eigen::Vector3d nearest_in_workspace(const Eigen::Vector3d& p) const override { return workspace_.nearest(p); }
+  std::string describe_workspace() const override { return workspace_.describe(); }
   Eigen::Vector3d workspace_center() const override { return center_; }
   std::string describe() const override;
 
@@ -65,5 +67,16 @@ class CoilSystem final : public ActuationModel {
 // frame origin) at right angles to each other; each front face is 200 mm from p0. Limit 50 A per coil; 25 mT in
 // any direction at p0 needs at most about 40 A (see tests/field).
 CoilSystem default_three_coil_system();
+
+// A redundant eight-coil system for field-and-gradient control (emns: {type: coils, system: eight_coil}), laid out
+// like the hemispherical OctoMag/CardioMag family: eight iron-cored solenoids below the workspace aimed at p0, four
+// in an inner ring tilted 35 degrees from the vertical and four in an outer ring at 80 degrees between them, each
+// front face 200 mm from p0. At p0 the 8 x 8 matrix [A; G5] has full rank, so any field and gradient can be made
+// exactly, and a field alone leaves a five-dimensional choice of currents (the minimum-norm one is used).
+// Limit 30 A per coil; workspace the 160 mm cube about p0.
+CoilSystem eight_coil_system();
+
+// The built-in systems by name (`system:` in a scene): default | eight_coil.
+CoilSystem builtin_coil_system(const std::string& name);
 
 }  // namespace mcrsim

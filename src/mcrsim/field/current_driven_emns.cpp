@@ -1,6 +1,7 @@
 #include "mcrsim/field/current_driven_emns.hpp"
 
 #include <cstdio>
+#include <stdexcept>
 
 namespace mcrsim {
 
@@ -55,18 +56,79 @@ FieldActuation CurrentDrivenEmns::world_field_actuation(const Eigen::Vector3d& p
   return rotation_ * A;
 }
 
-void CurrentDrivenEmns::command(const Eigen::Vector3d& b_desired, const Eigen::Vector3d& distal_magnet) {
-  const Eigen::Vector3d target = settings_.control == ControlPoint::center ? settings_.center : distal_magnet;
-  const Eigen::Vector3d q = rotation_.transpose() * (target - settings_.pose.position);
-  FieldActuation A;
-  field_actuation(*model_, q, A);
+bool CurrentDrivenEmns::in_workspace(const Eigen::Vector3d& p) const {
+  return model_->in_workspace(rotation_.transpose() * (p - settings_.pose.position));
+}
+
+std::string CurrentDrivenEmns::describe_workspace() const {
+  const std::string box = model_->describe_workspace();
+  return box.empty() ? box : box + " in the eMNS frame";
+}
+
+namespace {
+// F(m): the 3 x 5 map from a packed gradient to the force G m on a moment m.
+Eigen::Matrix<double, 3, 5> force_map(const Eigen::Vector3d& m) {
+  Eigen::Matrix<double, 3, 5> F;
+  F << m.x(), m.y(), m.z(), 0.0, 0.0,  //
+      0.0, m.x(), 0.0, m.y(), m.z(),   //
+      -m.z(), 0.0, m.x(), -m.z(), m.y();
+  return F;
+}
+}  // namespace
+
+void CurrentDrivenEmns::command(const FieldCommand& c) {
+  const Eigen::Vector3d wanted = settings_.control == ControlPoint::center ? settings_.center : c.magnet_position;
+  Eigen::Vector3d q = rotation_.transpose() * (wanted - settings_.pose.position);
+  report_ = CommandReport{};
+  if (!model_->in_workspace(q)) {
+    report_.outside_workspace = true;
+    q = model_->nearest_in_workspace(q);
+  }
   // The background (MPEM Offset) is there regardless of the currents, so the coils make up the rest.
   Eigen::Vector3d background;
   Eigen::Matrix3d background_gradient;
   model_->background_field(q, background, background_gradient);
-  const Eigen::Vector3d b_local = rotation_.transpose() * b_desired - background;
-  solution_ = currents_for_field(A, b_local, settings_.max_current, settings_.saturation);
+  const Eigen::Vector3d b_local = rotation_.transpose() * c.field - background;
+  if (!c.gradient && !c.force) {
+    FieldActuation A;
+    field_actuation(*model_, q, A);
+    solution_ = solve_currents(A, b_local, Eigen::VectorXd(), settings_.max_current, settings_.saturation,
+                               settings_.allocation);
+  } else {
+    FieldActuation A;
+    GradientActuation G;
+    actuation(*model_, q, A, G);
+    const Eigen::Matrix3d R = rotation_;
+    const Eigen::Index n = A.cols();
+    Eigen::MatrixXd M;
+    Eigen::VectorXd target, weights;
+    if (c.gradient) {
+      // World gradient -> model frame: G_local = R^T G R.
+      const Eigen::Matrix3d g_local = R.transpose() * unpack_gradient(*c.gradient) * R;
+      M.resize(8, n);
+      M << A, G;
+      target.resize(8);
+      target << b_local, pack_gradient(g_local) - pack_gradient(background_gradient);
+      weights.resize(8);
+      weights << Eigen::Vector3d::Ones(), Eigen::VectorXd::Constant(5, settings_.gradient_weight);
+    } else {
+      const Eigen::Vector3d m_local = R.transpose() * c.magnet_moment;
+      const double m_norm = m_local.norm();
+      if (!(m_norm > 0.0)) throw std::invalid_argument("a force command needs a magnet on the instrument");
+      const Eigen::Matrix<double, 3, 5> F = force_map(m_local);
+      M.resize(6, n);
+      M << A, F * G;
+      target.resize(6);
+      target << b_local, R.transpose() * *c.force - background_gradient * m_local;
+      weights.resize(6);
+      weights << Eigen::Vector3d::Ones(), Eigen::Vector3d::Constant(settings_.gradient_weight / m_norm);
+    }
+    solution_ = solve_currents(M, target, weights, settings_.max_current, settings_.saturation, settings_.allocation);
+  }
   currents_ = solution_.currents;
+  report_.saturated = solution_.is_saturated();
+  report_.field_error = solution_.field_error;
+  report_.gradient_error = solution_.gradient_error;
   if (solution_.is_saturated()) ++saturated_commands_;
 }
 

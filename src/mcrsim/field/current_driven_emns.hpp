@@ -21,6 +21,10 @@ struct EmnsSettings {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  // world; the control point for ControlPoint::center
   Eigen::VectorXd max_current;                       // A per coil; empty = unlimited
   SaturationPolicy saturation = SaturationPolicy::scale;
+  Allocation allocation = Allocation::pseudo_inverse;
+  // m: the gradient rows' weight against the field rows in a field-and-gradient command that the coils cannot meet
+  // exactly (0.01: 1 T/m counts like 10 mT); a force command's rows are weighted as the gradient that makes it.
+  double gradient_weight = 0.01;
 };
 
 class CurrentDrivenEmns final : public Emns {
@@ -28,8 +32,17 @@ class CurrentDrivenEmns final : public Emns {
   CurrentDrivenEmns(std::shared_ptr<const ActuationModel> model, EmnsSettings settings);
 
   FieldSample sample(const Eigen::Vector3d& p, bool with_gradient_derivative = false) const override;
-  void command(const Eigen::Vector3d& b_desired, const Eigen::Vector3d& distal_magnet) override;
+  using Emns::command;
+  // Solves the currents at the control point: the field alone (3 rows, eq. 4), with a gradient (the 8-row inverse
+  // [A; G5]) or with a force on the distal magnet (the 6 rows [A; F(m) G5], F(m) g5 = G m). With `control: magnet`
+  // and the magnet outside the workspace, the currents are solved at the workspace point nearest to it (the model
+  // is not valid further out) and the command is reported as outside the workspace.
+  void command(const FieldCommand& command) override;
+  CommandReport last_report() const override { return report_; }
+  bool takes_gradient_commands() const override { return true; }
   Eigen::VectorXd currents() const override { return currents_; }
+  bool in_workspace(const Eigen::Vector3d& p) const override;
+  std::string describe_workspace() const override;
   long workspace_warnings() const override { return warnings_.load(std::memory_order_relaxed); }
   std::string describe() const override;
 
@@ -50,6 +63,7 @@ class CurrentDrivenEmns final : public Emns {
   Eigen::Matrix3d rotation_;  // model frame -> world
   Eigen::VectorXd currents_;
   CurrentSolution solution_;
+  CommandReport report_;
   long saturated_commands_ = 0;
   mutable std::atomic<long> warnings_{0};
 };

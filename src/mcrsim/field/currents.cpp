@@ -85,8 +85,60 @@ Eigen::VectorXd bounded_least_squares(const Eigen::MatrixXd& M, const Eigen::Vec
 
 }  // namespace
 
+bool minimum_norm_within_limits(const Eigen::MatrixXd& M, const Eigen::VectorXd& t, const Eigen::VectorXd& c,
+                                Eigen::VectorXd& x) {
+  const Eigen::Index rows = M.rows();
+  const Eigen::Index n = M.cols();
+  if (n == 0 || rows == 0) return false;
+  const double tolerance = 1e-12 * (t.norm() + M.norm() * c.cwiseAbs().maxCoeff());
+  // Dual objective (maximised): phi(lambda) = t . lambda - sum_j h_j((M^T lambda)_j), with h_j the Huber function of
+  // threshold c_j; its gradient is t - M clamp(M^T lambda), zero exactly at the primal optimum.
+  const auto clamp = [&](const Eigen::VectorXd& y) { return Eigen::VectorXd(y.cwiseMax(-c).cwiseMin(c)); };
+  const auto phi = [&](const Eigen::VectorXd& lambda) {
+    const Eigen::VectorXd y = M.transpose() * lambda;
+    double value = t.dot(lambda);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double a = std::abs(y[j]);
+      value -= a <= c[j] ? 0.5 * a * a : c[j] * a - 0.5 * c[j] * c[j];
+    }
+    return value;
+  };
+  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(rows);
+  Eigen::VectorXd primal = Eigen::VectorXd::Zero(n);
+  const double regularisation = 1e-14 * (M * M.transpose()).norm();
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    primal = clamp(M.transpose() * lambda);
+    const Eigen::VectorXd gradient = t - M * primal;
+    if (gradient.norm() <= tolerance) {
+      x = primal;
+      return true;
+    }
+    // Generalised Hessian M D M^T, D the coils inside their limits; a tiny ridge where all of a direction's coils
+    // are at their limits (then the step there is the gradient's, the dual rising without bound if infeasible).
+    const Eigen::VectorXd y = M.transpose() * lambda;
+    Eigen::MatrixXd H = regularisation * Eigen::MatrixXd::Identity(rows, rows);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (std::abs(y[j]) < c[j]) H.noalias() += M.col(j) * M.col(j).transpose();
+    }
+    const Eigen::VectorXd step = H.ldlt().solve(gradient);
+    const double now = phi(lambda);
+    double length = 1.0;
+    bool improved = false;
+    for (int halving = 0; halving < 60; ++halving, length *= 0.5) {
+      if (phi(lambda + length * step) >= now + 1e-4 * length * gradient.dot(step)) {
+        improved = true;
+        break;
+      }
+    }
+    if (!improved || !step.allFinite()) break;
+    lambda += length * step;
+    if (!lambda.allFinite() || lambda.norm() > 1e30) break;
+  }
+  return false;
+}
+
 CurrentSolution solve_currents(const Eigen::MatrixXd& M, const Eigen::VectorXd& target, const Eigen::VectorXd& weights,
-                               const Eigen::VectorXd& max_current, SaturationPolicy policy) {
+                               const Eigen::VectorXd& max_current, SaturationPolicy policy, Allocation allocation) {
   const Eigen::Index rows = M.rows();
   const Eigen::Index n = M.cols();
   const Eigen::VectorXd w = weights.size() == rows ? weights : Eigen::VectorXd::Ones(rows);
@@ -96,8 +148,13 @@ CurrentSolution solve_currents(const Eigen::MatrixXd& M, const Eigen::VectorXd& 
   CurrentSolution out;
   out.currents = least_squares(WM, Wt);
   const bool limited = max_current.size() == n;
-
-  if (limited) {
+  const bool over = limited && (out.currents.cwiseAbs().array() > max_current.array()).any();
+  if (over && allocation == Allocation::minimum_norm && minimum_norm_within_limits(WM, Wt, max_current, out.currents)) {
+    // Exact within the limits: coils at their limits are reported, the field is not compromised.
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (std::abs(out.currents[j]) >= max_current[j] * (1.0 - 1e-9)) out.at_limit.push_back(static_cast<int>(j));
+    }
+  } else if (limited) {
     if (policy == SaturationPolicy::scale) {
       double factor = 1.0;
       for (Eigen::Index j = 0; j < n; ++j) {
@@ -131,8 +188,8 @@ CurrentSolution solve_currents(const Eigen::MatrixXd& M, const Eigen::VectorXd& 
 }
 
 CurrentSolution currents_for_field(const FieldActuation& A, const Eigen::Vector3d& b,
-                                   const Eigen::VectorXd& max_current, SaturationPolicy policy) {
-  return solve_currents(A, b, Eigen::VectorXd(), max_current, policy);
+                                   const Eigen::VectorXd& max_current, SaturationPolicy policy, Allocation allocation) {
+  return solve_currents(A, b, Eigen::VectorXd(), max_current, policy, allocation);
 }
 
 CurrentSolution currents_for_field_and_gradient(const FieldActuation& A, const GradientActuation& G,

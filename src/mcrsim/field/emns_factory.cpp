@@ -47,6 +47,12 @@ EmnsSettings read_settings(const YamlReader& emns, const ActuationModel& model, 
   }
   settings.saturation = emns.choice("saturation", {"scale", "clip"}, "scale") == "clip" ? SaturationPolicy::clip
                                                                                         : SaturationPolicy::scale;
+  settings.allocation =
+      emns.choice("allocation", {"pseudo_inverse", "minimum_norm"}, "pseudo_inverse") == "minimum_norm"
+          ? Allocation::minimum_norm
+          : Allocation::pseudo_inverse;
+  settings.gradient_weight =
+      emns.number("gradient_weight", 0.01, Range{0.0, 10.0, "a weight in m, 0 .. 10 (0.01: 1 T/m counts as 10 mT)"});
   return settings;
 }
 
@@ -64,9 +70,9 @@ EmnsSpec read_emns_spec(const YamlReader& emns, const std::filesystem::path& sce
   } else if (type == "coils") {
     std::shared_ptr<const CoilSystem> coils;
     if (emns.has("system")) {
-      emns.choice("system", {"default"}, "default");
-      if (emns.has("coils")) emns.fail("coils", "expected either system: default or a coils list, not both");
-      coils = std::make_shared<const CoilSystem>(default_three_coil_system());
+      const std::string system = emns.choice("system", {"default", "eight_coil"}, "default");
+      if (emns.has("coils")) emns.fail("coils", "expected either a built-in system or a coils list, not both");
+      coils = std::make_shared<const CoilSystem>(builtin_coil_system(system));
     } else {
       coils = std::make_shared<const CoilSystem>(CoilSystem::read(emns));
     }

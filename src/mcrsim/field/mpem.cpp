@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <set>
 
@@ -17,6 +18,18 @@ bool WorkspaceBox::contains(const Eigen::Vector3d& p) const {
 }
 
 Eigen::Vector3d WorkspaceBox::center() const { return 0.5 * (min + max); }
+
+std::string WorkspaceBox::describe() const {
+  if (!bounded()) return {};
+  std::string text;
+  const char* axes = "xyz";
+  for (int k = 0; k < 3; ++k) {
+    char part[96];
+    std::snprintf(part, sizeof part, "%s%c %.4g..%.4g m", k == 0 ? "" : ", ", axes[k], min[k], max[k]);
+    text += part;
+  }
+  return text;
+}
 
 namespace {
 

@@ -32,6 +32,10 @@ struct WorkspaceBox {
   Eigen::Vector3d max = Eigen::Vector3d::Constant(1e300);
   bool contains(const Eigen::Vector3d& p) const;
   Eigen::Vector3d center() const;
+  bool bounded() const { return (max.array() < 1e299).all() && (min.array() > -1e299).all(); }
+  Eigen::Vector3d nearest(const Eigen::Vector3d& p) const { return p.cwiseMax(min).cwiseMin(max); }
+  // "x -0.123..0.101 m, y -0.09..0.134 m, z -0.1216..0.1216 m"; empty when unbounded.
+  std::string describe() const;
 };
 
 // Reads a `[[xmin, xmax], [ymin, ymax], [zmin, zmax]]` box (m) from `key` (required).
@@ -61,6 +65,8 @@ class MpemCalibration final : public ActuationModel {
                                 std::array<Eigen::Matrix3d, 3>& gradient_derivative) const override;
   void background_field(const Eigen::Vector3d& p, Eigen::Vector3d& b, Eigen::Matrix3d& gradient) const override;
   bool in_workspace(const Eigen::Vector3d& p) const override { return workspace.contains(p); }
+  Eigen::Vector3d nearest_in_workspace(const Eigen::Vector3d& p) const override { return workspace.nearest(p); }
+  std::string describe_workspace() const override { return workspace.describe(); }
   Eigen::Vector3d workspace_center() const override { return Eigen::Vector3d::Zero(); }
   std::string describe() const override;
 

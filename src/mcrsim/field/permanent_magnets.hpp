@@ -22,7 +22,8 @@ class PermanentMagnetSystem final : public Emns {
 
   // Closed-form field, gradient and gradient derivative.
   FieldSample sample(const Eigen::Vector3d& p, bool with_gradient_derivative = false) const override;
-  void command(const Eigen::Vector3d& /*b_desired*/, const Eigen::Vector3d& /*distal_magnet*/) override {}
+  using Emns::command;
+  void command(const FieldCommand& /*command*/) override {}
   std::string describe() const override;
   const std::vector<PermanentMagnet>& magnets() const { return magnets_; }
 

@@ -1,5 +1,7 @@
 #pragma once
 // The ideal eMNS: the commanded field everywhere, no gradient (emns.type: uniform).
+#include <stdexcept>
+
 #include "mcrsim/field/magnetic_field.hpp"
 
 namespace mcrsim {
@@ -12,7 +14,14 @@ class UniformField final : public Emns {
     s.b = b_;
     return s;
   }
-  void command(const Eigen::Vector3d& b_desired, const Eigen::Vector3d& /*distal_magnet*/) override { b_ = b_desired; }
+  using Emns::command;
+  void command(const FieldCommand& c) override {
+    if (c.gradient || c.force) {
+      throw std::invalid_argument(
+          "an ideal uniform field has no gradient: a gradient or force command needs emns type mpem or coils");
+    }
+    b_ = c.field;
+  }
   std::string describe() const override { return "uniform"; }
 
  private:

@@ -73,6 +73,7 @@ Rod discretize(const std::vector<SegmentSpec>& segments, const std::vector<Magne
     d.node = static_cast<int>(nearest);
     d.offset = Eigen::Vector3d(s - rod.arc_length[nearest], 0.0, 0.0);
     d.moment = magnet_moment(magnet) * magnet.direction.normalized();
+    d.gradient_force = magnet.gradient_force;
     rod.dipoles.push_back(d);
     rod.node_mass[nearest] += magnet.density * tube_area(magnet.outer_diameter, magnet.inner_diameter) * magnet.length;
   }
@@ -80,7 +81,7 @@ Rod discretize(const std::vector<SegmentSpec>& segments, const std::vector<Magne
   for (std::size_t n = 0; n < nodes; ++n) {
     if (node_magnetic_moment[n] != 0.0) {
       rod.dipoles.push_back(
-          {static_cast<int>(n), Eigen::Vector3d::Zero(), Eigen::Vector3d(node_magnetic_moment[n], 0, 0)});
+          {static_cast<int>(n), Eigen::Vector3d::Zero(), Eigen::Vector3d(node_magnetic_moment[n], 0, 0), true});
     }
   }
   return rod;

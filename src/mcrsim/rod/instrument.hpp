@@ -26,6 +26,8 @@ struct MagnetSpec {
   double remanence = 0.0;                                // T
   double density = 7500.0;                               // kg/m^3 (sintered NdFeB)
   Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  // body frame, unit
+  // false: the field's torque only, no gradient force (the paper's model; its future work adds the force).
+  bool gradient_force = true;
 };
 
 // Moment |m| = Br V / mu0 of a tube magnet, A m^2.
@@ -46,6 +48,7 @@ struct NodeDipole {
   int node = 0;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // body frame, m
   Eigen::Vector3d moment = Eigen::Vector3d::Zero();  // body frame, A m^2
+  bool gradient_force = true;                        // false: torque only (MagnetSpec::gradient_force)
 };
 
 struct Rod {

@@ -42,8 +42,9 @@ SegmentSpec parse_segment(const YamlReader& r) {
   return s;
 }
 
-MagnetSpec parse_magnet(const YamlReader& r, double total_length) {
+MagnetSpec parse_magnet(const YamlReader& r, double total_length, bool gradient_force) {
   MagnetSpec m;
+  m.gradient_force = r.boolean("gradient_force", gradient_force);
   m.at = r.number("at", Range{0.0, total_length, "an arc length back from the tip within the instrument's length"});
   m.length = r.number("length", Range{1e-5, 0.1, "a magnet length in metres between 1e-5 and 0.1"});
   m.outer_diameter = r.number("outer_diameter", kDiameter);
@@ -133,11 +134,15 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
     }
     advancer->finish();
   }
+  // instrument.gradient_force: false drops the gradient force on every magnet (and magnetised segment) at once, for
+  // the paper's torque-only model; a magnet's own gradient_force overrides it.
+  scene.instrument.gradient_force = instrument.boolean("gradient_force", true);
   if (preset && !instrument.has("magnets")) {
     scene.instrument.magnets = preset->magnets;
+    for (MagnetSpec& m : scene.instrument.magnets) m.gradient_force = scene.instrument.gradient_force;
   } else {
     for (const YamlReader& magnet : instrument.optional_sequence_of_maps("magnets")) {
-      scene.instrument.magnets.push_back(parse_magnet(magnet, total));
+      scene.instrument.magnets.push_back(parse_magnet(magnet, total, scene.instrument.gradient_force));
     }
   }
   if (const auto damping = instrument.optional_map("damping")) {

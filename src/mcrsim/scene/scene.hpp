@@ -36,6 +36,8 @@ struct InstrumentSpec {
   std::optional<double> max_advancer_force;
   std::vector<SegmentSpec> segments;
   std::vector<MagnetSpec> magnets;
+  // false: no gradient force on the magnetised segments (the magnets carry their own flag, which defaults to this).
+  bool gradient_force = true;
   double total_length() const;
 };
 

@@ -26,7 +26,6 @@ RunRecorder::RunRecorder(const std::filesystem::path& directory, int shape_every
   field_ = open(directory / "inputs_applied.csv");
   tip_ << "t,x,y,z,qx,qy,qz,qw\n";
   shapes_ << "step,t,node,x,y,z,qx,qy,qz,qw\n";
-  field_ << "t,bx,by,bz,insertion_speed\n";
   advancer_ = open(directory / "advancer.csv");
   advancer_ << "t,inserted_length,insertion_speed,advancer_force,stalled\n";
   contacts_ = open(directory / "contacts.csv");
@@ -46,7 +45,25 @@ void RunRecorder::write_shape(const Simulation& sim) {
   }
 }
 
+void RunRecorder::start(const Simulation& sim) {
+  started_ = true;
+  const InputSample& c = sim.command();
+  gradient_columns_ = c.gradient.has_value();
+  force_columns_ = c.force.has_value();
+  field_ << "t,bx,by,bz,insertion_speed" << (gradient_columns_ ? ",gxx,gxy,gxz,gyy,gyz" : "")
+         << (force_columns_ ? ",fx,fy,fz" : "") << "\n";
+  const Eigen::Index coils = sim.emns().currents().size();
+  if (coils == 0) return;
+  // The currents of each step's command (A, in the eMNS's coil order) and whether a limit cost that command's
+  // field: the field at the control point follows from them with the eMNS model.
+  currents_ = open(directory_ / "currents.csv");
+  currents_ << "t";
+  for (Eigen::Index j = 0; j < coils; ++j) currents_ << ",i" << j;
+  currents_ << ",saturated\n";
+}
+
 void RunRecorder::record(const Simulation& sim) {
+  if (!started_) start(sim);
   const RodState& s = sim.state();
   const Eigen::Vector3d& p = s.position.back();
   const Eigen::Quaterniond& q = s.orientation.back();
@@ -55,7 +72,23 @@ void RunRecorder::record(const Simulation& sim) {
   const InputSample& c = sim.command();
   // Shortest round-trip numbers: read back as an inputs file, every row time is the step's own time and every
   // value the command it applied, so the interpolation reproduces each command exactly (a bit-identical replay).
-  field_ << fmt::format("{},{},{},{},{}\n", sim.time(), c.field.x(), c.field.y(), c.field.z(), c.insertion_speed);
+  field_ << fmt::format("{},{},{},{},{}", sim.time(), c.field.x(), c.field.y(), c.field.z(), c.insertion_speed);
+  if (gradient_columns_) {
+    const PackedGradient g = c.gradient.value_or(PackedGradient::Zero());
+    field_ << fmt::format(",{},{},{},{},{}", g[0], g[1], g[2], g[3], g[4]);
+  }
+  if (force_columns_) {
+    const Eigen::Vector3d f = c.force.value_or(Eigen::Vector3d::Zero());
+    field_ << fmt::format(",{},{},{}", f.x(), f.y(), f.z());
+  }
+  field_ << "\n";
+  if (currents_.is_open()) {
+    // Shortest round-trip numbers, so that the field recomputed from them is the one the simulation used.
+    currents_ << fmt::format("{}", sim.time());
+    const Eigen::VectorXd i = sim.emns().currents();
+    for (Eigen::Index j = 0; j < i.size(); ++j) currents_ << fmt::format(",{}", i[j]);
+    currents_ << (sim.emns().last_report().saturated ? ",1\n" : ",0\n");
+  }
   advancer_ << fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{}\n", sim.time(), sim.inserted_length(), c.insertion_speed,
                            sim.advancer_force(), sim.advancer_stalled() ? 1 : 0);
   for (const RodContact& k : sim.contacts()) {
@@ -74,6 +107,7 @@ void RunRecorder::finish(const Simulation& sim, double wall_time, const std::str
   field_.flush();
   advancer_.flush();
   contacts_.flush();
+  if (currents_.is_open()) currents_.flush();
   const RodState& s = sim.state();
   const Eigen::Vector3d tip = s.position.back();
   const Eigen::Vector3d direction = s.orientation.back() * Eigen::Vector3d::UnitX();
@@ -81,6 +115,8 @@ void RunRecorder::finish(const Simulation& sim, double wall_time, const std::str
   const auto steps = sim.totals().steps;
   nlohmann::ordered_json j;
   j["scene"] = sim.scene().name;
+  if (!sim.scene().file.empty())
+    j["scene_file"] = std::filesystem::absolute(sim.scene().file).lexically_normal().string();
   j["status"] = error.empty() ? "finished" : "failed";
   if (!error.empty()) j["error"] = error;
   j["steps"] = steps;
@@ -121,6 +157,23 @@ void RunRecorder::finish(const Simulation& sim, double wall_time, const std::str
                        {"gravity", energy.gravity}};
   j["emns"] = sim.emns().describe();
   j["field_workspace_warnings"] = sim.emns().workspace_warnings();
+  // The currents (coil-driven systems; zeros for ideal fields): the largest coil current, the steps a limit cut
+  // short and the field error that left at the control point (largest, and mean over those steps), the field
+  // samples and steps outside the workspace the model is valid for.
+  const SimulationTotals& t = sim.totals();
+  j["coils"] = sim.emns().currents().size();
+  j["max_current"] = t.max_current;
+  j["saturated_steps"] = t.saturated_steps;
+  j["saturation_field_error"] = {
+      {"max", t.max_saturation_error},
+      {"mean", t.saturated_steps > 0 ? t.saturation_error_sum / static_cast<double>(t.saturated_steps) : 0.0}};
+  j["field_samples_outside_workspace"] = sim.emns().workspace_warnings();
+  j["steps_outside_workspace"] = t.steps_outside_workspace;
+  j["commands_outside_workspace"] = t.commands_outside_workspace;
+  if (t.first_outside_time >= 0.0) {
+    const Eigen::Vector3d& p = t.first_outside_position;
+    j["first_outside_workspace"] = {{"time", t.first_outside_time}, {"position", {p.x(), p.y(), p.z()}}};
+  }
   // Each environment mesh as it loaded: open boundaries (vessel inlets and outlets) are reported, not rejected.
   j["environment"] = nlohmann::json::array();
   for (const EnvironmentMeshReport& e : sim.environment_report()) {

@@ -1,5 +1,6 @@
 #pragma once
-// Output files of a run: tip.csv every step, shapes.csv every N steps, summary.json at the end.
+// Output files of a run: tip.csv every step, shapes.csv every N steps, summary.json at the end; currents.csv every
+// step for an eMNS with coils.
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -21,10 +22,13 @@ class RunRecorder {
 
  private:
   void write_shape(const Simulation& sim);
+  void start(const Simulation& sim);  // headers that depend on the simulation (its coils, its command columns)
 
   std::filesystem::path directory_;
   int shape_every_;
-  std::ofstream tip_, shapes_, field_, advancer_, contacts_;
+  std::ofstream tip_, shapes_, field_, advancer_, contacts_, currents_;
+  bool started_ = false;
+  bool gradient_columns_ = false, force_columns_ = false;
 };
 
 }  // namespace mcrsim

@@ -1,5 +1,7 @@
 #include "mcrsim/sim/run.hpp"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cmath>
 
@@ -44,7 +46,7 @@ RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double dura
       const Eigen::Vector3d& tip = sim.state().position.back();
       result.tip_path_length += (tip - last_tip).norm();
       last_tip = tip;
-      if (progress) progress(sim.time(), duration, sim.totals().steps, wall());
+      if (progress) progress(sim, duration, wall());
     }
   } catch (const SimulationError& e) {
     result.error = e.what() + stop_diagnosis(sim);
@@ -61,7 +63,31 @@ RunResult run_scene(const Scene& scene, const InputSchedule& inputs, double dura
   result.first_reached_time = sim.has_target() ? sim.first_reached() : -1.0;
   result.max_contact_force = sim.totals().max_contact_force;
   result.max_advancer_force = sim.totals().max_advancer_force;
+  result.max_current = sim.totals().max_current;
+  result.saturated_steps = sim.totals().saturated_steps;
+  result.max_saturation_error = sim.totals().max_saturation_error;
+  result.steps_outside_workspace = sim.totals().steps_outside_workspace;
+  result.commands_outside_workspace = sim.totals().commands_outside_workspace;
   return result;
+}
+
+std::string emns_warnings(long saturated_steps, double max_saturation_error, long steps_outside_workspace,
+                          long commands_outside_workspace) {
+  std::string text;
+  const auto add = [&](const std::string& part) { text += (text.empty() ? "" : ", ") + part; };
+  if (saturated_steps > 0) {
+    add(fmt::format("{} step{} saturated the coils (field error up to {:.3g} mT)", saturated_steps,
+                    saturated_steps == 1 ? "" : "s", 1e3 * max_saturation_error));
+  }
+  if (steps_outside_workspace > 0) {
+    add(fmt::format("{} step{} with a magnet outside the eMNS's workspace", steps_outside_workspace,
+                    steps_outside_workspace == 1 ? "" : "s"));
+  }
+  if (commands_outside_workspace > 0) {
+    add(fmt::format("{} command{} solved at the workspace's edge", commands_outside_workspace,
+                    commands_outside_workspace == 1 ? "" : "s"));
+  }
+  return text;
 }
 
 }  // namespace mcrsim

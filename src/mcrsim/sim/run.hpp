@@ -37,16 +37,28 @@ struct RunResult {
   double first_reached_time = -1.0;  // s, when the tip first entered the target; < 0: never
   double max_contact_force = 0.0;    // N, the largest contact force of any contact and step
   double max_advancer_force = 0.0;   // N, the largest advancer force magnitude
+  // The eMNS (coil-driven): the largest coil current, steps a current limit cut short, steps ended with a magnet
+  // outside the workspace and commands solved at its edge.
+  double max_current = 0.0;  // A
+  long saturated_steps = 0;
+  double max_saturation_error = 0.0;  // T
+  long steps_outside_workspace = 0;
+  long commands_outside_workspace = 0;
   bool finished() const { return error.empty(); }
 };
 
-// Called after every step with the simulated time, the planned duration, the steps so far and the wall time.
-using ProgressCallback = std::function<void(double t, double duration, long steps, double wall_time)>;
+class Simulation;
+// Called after every step with the simulation, the planned duration and the wall time so far.
+using ProgressCallback = std::function<void(const Simulation& sim, double duration, double wall_time)>;
+
+// The eMNS's warnings of a run so far, one phrase (empty when there are none): "12 steps saturated the coils
+// (field error up to 3.1 mT), 40 steps with a magnet outside the workspace".
+std::string emns_warnings(long saturated_steps, double max_saturation_error, long steps_outside_workspace,
+                          long commands_outside_workspace);
 
 namespace anatomy {
 struct Anatomy;
 }  // namespace anatomy
-class Simulation;
 // An operator in the loop: the command for the next step from the current simulation (see Autopilot).
 using Controller = std::function<InputSample(const Simulation&)>;
 

@@ -89,8 +89,102 @@ Simulation::Simulation(const Scene& scene, InputSchedule inputs, const anatomy::
   prescribe_outside_nodes();
   previous_tip_ = state_.position.back();
   command_ = inputs_.at(0.0);
+  if ((inputs_.has_gradient() || inputs_.has_force()) && !emns_->takes_gradient_commands()) {
+    throw InputError(
+        inputs_.source().string(), inputs_.has_gradient() ? "columns gxx,gxy,gxz,gyy,gyz" : "columns fx,fy,fz",
+        "a gradient or force command needs a coil-driven eMNS (emns type mpem or coils), not " + emns_->describe());
+  }
+  if (inputs_.has_force() && rod_.magnet_dipoles == 0) {
+    throw InputError(inputs_.source().string(), "columns fx,fy,fz", "a force command needs a magnet on the instrument");
+  }
+  command_emns(false);
+}
+
+const NodeDipole* Simulation::distal_dipole() const {
+  if (rod_.magnet_dipoles == 0) return nullptr;
+  // The magnet furthest along the instrument: its node's arc length plus its offset along the node's axis.
+  const auto arc = [&](const NodeDipole& d) {
+    return rod_.arc_length[static_cast<std::size_t>(d.node)] + d.offset.x();
+  };
+  const NodeDipole* distal = &rod_.dipoles[0];
+  for (int i = 1; i < rod_.magnet_dipoles; ++i) {
+    const NodeDipole& d = rod_.dipoles[static_cast<std::size_t>(i)];
+    if (arc(d) > arc(*distal)) distal = &d;
+  }
+  return distal;
+}
+
+Eigen::Vector3d Simulation::distal_magnet_moment() const {
+  const NodeDipole* d = distal_dipole();
+  if (d == nullptr) return Eigen::Vector3d::Zero();
+  return state_.orientation[static_cast<std::size_t>(d->node)] * d->moment;
+}
+
+FieldCommand Simulation::field_command() const {
+  FieldCommand c;
+  c.field = command_.field;
+  c.gradient = command_.gradient;
+  c.force = command_.force;
+  c.magnet_position = command_point_;
+  c.magnet_moment = command_moment_;
+  return c;
+}
+
+void Simulation::command_emns(bool count) {
   command_point_ = distal_magnet_position();
-  emns_->command(command_.field, command_point_);
+  command_moment_ = distal_magnet_moment();
+  try {
+    emns_->command(field_command());
+  } catch (const std::invalid_argument& e) {
+    throw InputError("", "command", e.what());
+  }
+  if (!count) return;
+  const CommandReport report = emns_->last_report();
+  const Eigen::VectorXd currents = emns_->currents();
+  if (currents.size() > 0) totals_.max_current = std::max(totals_.max_current, currents.cwiseAbs().maxCoeff());
+  if (report.saturated) {
+    ++totals_.saturated_steps;
+    totals_.max_saturation_error = std::max(totals_.max_saturation_error, report.field_error);
+    totals_.saturation_error_sum += report.field_error;
+  }
+  if (report.outside_workspace) ++totals_.commands_outside_workspace;
+}
+
+void Simulation::watch_workspace() {
+  for (int k = 0; k < rod_.magnet_dipoles; ++k) {
+    const NodeDipole& d = rod_.dipoles[static_cast<std::size_t>(k)];
+    const auto n = static_cast<std::size_t>(d.node);
+    const Eigen::Vector3d p = dipole_position(d, state_.position[n], state_.orientation[n]);
+    if (emns_->in_workspace(p)) continue;
+    ++totals_.steps_outside_workspace;
+    if (totals_.first_outside_time < 0.0) {
+      totals_.first_outside_time = time_;
+      totals_.first_outside_position = p;
+    }
+    return;
+  }
+}
+
+std::string Simulation::workspace_note() const {
+  if (totals_.first_outside_time < 0.0 &&
+      (totals_.commands_outside_workspace == 0 || emns_->in_workspace(command_point_))) {
+    return {};
+  }
+  std::ostringstream out;
+  const Eigen::Vector3d& p = totals_.first_outside_position;
+  if (totals_.first_outside_time >= 0.0) {
+    out << "; a magnet left the eMNS's workspace (" << emns_->describe_workspace()
+        << ") at t = " << totals_.first_outside_time << " s at (" << p.x() << ", " << p.y() << ", " << p.z()
+        << ") m, where the field model is not valid (" << totals_.steps_outside_workspace << " steps outside)";
+  } else {
+    // Outside from the first step on: where the distal magnet was when this step's currents were solved.
+    const Eigen::Vector3d& q = command_point_;
+    out << "; the distal magnet was outside the eMNS's workspace (" << emns_->describe_workspace()
+        << ") at t = " << time_ << " s at (" << q.x() << ", " << q.y() << ", " << q.z()
+        << ") m, where the field model is not valid (" << totals_.commands_outside_workspace
+        << " commands solved at the workspace's edge)";
+  }
+  return out.str();
 }
 
 void Simulation::prescribe_outside_nodes() {
@@ -108,16 +202,8 @@ void Simulation::prescribe_outside_nodes() {
 }
 
 Eigen::Vector3d Simulation::distal_magnet_position() const {
-  if (rod_.magnet_dipoles == 0) return state_.position.back();
-  // The magnet furthest along the instrument: its node's arc length plus its offset along the node's axis.
-  const auto arc = [&](const NodeDipole& d) {
-    return rod_.arc_length[static_cast<std::size_t>(d.node)] + d.offset.x();
-  };
-  const NodeDipole* distal = &rod_.dipoles[0];
-  for (int i = 1; i < rod_.magnet_dipoles; ++i) {
-    const NodeDipole& d = rod_.dipoles[static_cast<std::size_t>(i)];
-    if (arc(d) > arc(*distal)) distal = &d;
-  }
+  const NodeDipole* distal = distal_dipole();
+  if (distal == nullptr) return state_.position.back();
   const auto n = static_cast<std::size_t>(distal->node);
   return dipole_position(*distal, state_.position[n], state_.orientation[n]);
 }
@@ -230,21 +316,8 @@ std::string Simulation::where(std::size_t node, const Eigen::Vector3d& p) const 
 
 void Simulation::step() { step(inputs_.at(time_ + scene_.time_step)); }
 
-void Simulation::step(const InputSample& command) {
+void Simulation::solve_with_advancer(double held) {
   const double dt = scene_.time_step;
-  // 1. Operator inputs at the end of the step (backward Euler is implicit in the loads too).
-  command_ = command;
-  const double held = inserted_;
-  if (advancer_) {
-    const double target = command_.insertion ? *command_.insertion : inserted_ + command_.insertion_speed * dt;
-    inserted_ = std::clamp(target, 0.0, rod_.total_length());
-    prescribe_outside_nodes();
-  }
-  // 2. Currents from the desired field.
-  command_point_ = distal_magnet_position();
-  emns_->command(command_.field, command_point_);
-  // 3-7. Field at each magnet, free motion, contacts.
-  finest_ = 0;
   // A force-limited advancer stalls: a push that would take the proximal force above the limit is not made,
   // the step is solved again with the inserted length held.
   const std::optional<double>& limit = scene_.instrument.max_advancer_force;
@@ -267,6 +340,27 @@ void Simulation::step(const InputSample& command) {
   } else {
     solve_step(dt, 0);
   }
+}
+
+void Simulation::step(const InputSample& command) {
+  const double dt = scene_.time_step;
+  // 1. Operator inputs at the end of the step (backward Euler is implicit in the loads too).
+  command_ = command;
+  const double held = inserted_;
+  if (advancer_) {
+    const double target = command_.insertion ? *command_.insertion : inserted_ + command_.insertion_speed * dt;
+    inserted_ = std::clamp(target, 0.0, rod_.total_length());
+    prescribe_outside_nodes();
+  }
+  // 2. Currents from the desired field.
+  command_emns(true);
+  // 3-7. Field at each magnet, free motion, contacts; a stop says where the magnets left the eMNS's workspace.
+  finest_ = 0;
+  try {
+    solve_with_advancer(held);
+  } catch (const SimulationError& e) {
+    throw SimulationError(e.what() + workspace_note());
+  }
   // A persistent contact state (a tip pressed on a post by the field, whose free motion goes deep into it every
   // step) needs the same halvings step after step: the next step starts at the finest level this one needed,
   // and a level coarser is tried again after a few calm steps.
@@ -279,6 +373,7 @@ void Simulation::step(const InputSample& command) {
   }
   time_ += dt;
   ++totals_.steps;
+  watch_workspace();
   const Eigen::Vector3d tip = state_.position.back();
   totals_.tip_path_length += (tip - previous_tip_).norm();
   previous_tip_ = tip;
@@ -298,7 +393,7 @@ void Simulation::step(const InputSample& command) {
     if (!state_.position[i].allFinite() || (state_.position[i] - scene_.instrument.base.position).norm() > reach) {
       std::ostringstream message;
       message << "the state diverged at t = " << time_ << " s (" << where(i, state_.position[i])
-              << ", left the workspace)";
+              << ", left the workspace)" << workspace_note();
       throw SimulationError(message.str());
     }
   }
@@ -313,6 +408,7 @@ SimulationSnapshot Simulation::save_state() const {
   s.advancer_stalled = stalled_;
   s.command = command_;
   s.command_point = command_point_;
+  s.command_moment = command_moment_;
   s.contacts = contacts_;
   if (contact_) s.remembered = contact_->remembered();
   s.first_trial_accepted = stepper_->first_trial_accepted();
@@ -338,6 +434,7 @@ void Simulation::load_state(const SimulationSnapshot& s) {
   stalled_ = s.advancer_stalled;
   command_ = s.command;
   command_point_ = s.command_point;
+  command_moment_ = s.command_moment;
   contacts_ = s.contacts;
   if (contact_) contact_->remember(s.remembered);
   stepper_->set_first_trial_accepted(s.first_trial_accepted);
@@ -347,7 +444,7 @@ void Simulation::load_state(const SimulationSnapshot& s) {
   first_reached_ = s.first_reached;
   previous_tip_ = s.previous_tip;
   prescribe_outside_nodes();
-  emns_->command(command_.field, command_point_);
+  emns_->command(field_command());
 }
 
 }  // namespace mcrsim

@@ -29,6 +29,16 @@ struct SimulationTotals {
   long advancer_stalls = 0;              // steps in which the force-limited advancer held instead of pushing
   double first_stall = -1.0;             // s, end of the first such step (negative: none)
   double tip_path_length = 0.0;          // m
+  // The eMNS's currents (coil-driven systems): the largest coil current, the steps whose command a current limit
+  // cut short and the field error that caused at the control point, and where the magnets left the workspace.
+  double max_current = 0.0;             // A, largest |i_j| of any coil and step
+  long saturated_steps = 0;             // steps whose currents hit a limit that cost the commanded field
+  double max_saturation_error = 0.0;    // T, largest |b_achieved - b_desired| at the control point
+  double saturation_error_sum = 0.0;    // T, summed over the saturated steps
+  long commands_outside_workspace = 0;  // commands whose control point (control: magnet) lay outside
+  long steps_outside_workspace = 0;     // steps that ended with a magnet outside the eMNS's workspace
+  double first_outside_time = -1.0;     // s, end of the first such step (negative: none)
+  Eigen::Vector3d first_outside_position = Eigen::Vector3d::Zero();  // m, that magnet's position then
 };
 
 // Everything that determines the future of a Simulation, as plain data (Simulation::save_state): a run continued
@@ -40,11 +50,12 @@ struct SimulationSnapshot {
   double advancer_force = 0.0;
   bool advancer_stalled = false;  // the last step's push held back by the force limit
   InputSample command;
-  Eigen::Vector3d command_point = Eigen::Vector3d::Zero();  // where the eMNS solved the last command
-  std::vector<RodContact> contacts;                         // of the last step
-  std::vector<RodContact> remembered;                       // the contact solver's warm start
-  bool first_trial_accepted = true;                         // the stepper's choice for the next step's first trial
-  int split = 0, calm = 0;                                  // step halving carried from step to step
+  Eigen::Vector3d command_point = Eigen::Vector3d::Zero();   // where the eMNS solved the last command
+  Eigen::Vector3d command_moment = Eigen::Vector3d::Zero();  // the distal magnet's world moment then
+  std::vector<RodContact> contacts;                          // of the last step
+  std::vector<RodContact> remembered;                        // the contact solver's warm start
+  bool first_trial_accepted = true;                          // the stepper's choice for the next step's first trial
+  int split = 0, calm = 0;                                   // step halving carried from step to step
   SimulationTotals totals;
   double first_reached = -1.0;
   Eigen::Vector3d previous_tip = Eigen::Vector3d::Zero();
@@ -71,8 +82,11 @@ class Simulation {
   const InputSample& command() const { return command_; }
   const SimulationTotals& totals() const { return totals_; }
   RodEnergy energy() const { return stepper_->energy(state_, *emns_); }
-  // World position of the most distal magnet (the tip when there are none).
+  // World position of the most distal magnet (the tip when there are none), and its world moment (zero).
   Eigen::Vector3d distal_magnet_position() const;
+  Eigen::Vector3d distal_magnet_moment() const;
+  // The eMNS command of the current inputs sample, at the distal magnet's pose when the command was given.
+  FieldCommand field_command() const;
 
   // Insertion: inserted length (m), and the advancer's axial force on the instrument (N, + pushes in).
   bool has_advancer() const { return advancer_; }
@@ -99,6 +113,11 @@ class Simulation {
 
  private:
   void prescribe_outside_nodes();
+  void command_emns(bool count);       // 2. currents from the command (counted in the totals for a step)
+  void watch_workspace();              // after a step: magnets outside the eMNS's valid volume
+  std::string workspace_note() const;  // for a stop's message: where and when the magnets left it
+  const NodeDipole* distal_dipole() const;
+  void solve_with_advancer(double held);  // the step, solved again with the length held if the advancer stalls
   void solve_step(double dt, int depth);
   void solve_in_halves(double dt, int depth);  // two steps of dt / 2 at depth + 1
   // For messages: node `node` at `p`, and how far its surface is out of the meshes' free space.
@@ -127,7 +146,8 @@ class Simulation {
   // deepest level a part of this step was accepted at, and the steps in a row that needed no more than split_.
   int split_ = 0, finest_ = 0, calm_ = 0;
   Eigen::Vector3d previous_tip_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d command_point_ = Eigen::Vector3d::Zero();  // the distal magnet at the last eMNS command
+  Eigen::Vector3d command_point_ = Eigen::Vector3d::Zero();   // the distal magnet at the last eMNS command
+  Eigen::Vector3d command_moment_ = Eigen::Vector3d::Zero();  // and its world moment
 };
 
 }  // namespace mcrsim

@@ -7,7 +7,7 @@
 namespace mcrsim {
 
 namespace {
-constexpr std::string_view kMagic = "mcrsim-state-1\n";
+constexpr std::string_view kMagic = "mcrsim-state-2\n";
 
 class Writer {
  public:
@@ -113,18 +113,28 @@ std::string to_bytes(const SimulationSnapshot& s) {
   w.number(s.command.insertion_speed);
   w.integer(s.command.insertion ? 1 : 0);
   w.number(s.command.insertion.value_or(0.0));
+  w.integer(s.command.gradient ? 1 : 0);
+  for (Eigen::Index k = 0; k < 5; ++k) w.number(s.command.gradient ? (*s.command.gradient)[k] : 0.0);
+  w.integer(s.command.force ? 1 : 0);
+  w.vector(s.command.force.value_or(Eigen::Vector3d::Zero()));
   w.vector(s.command_point);
+  w.vector(s.command_moment);
   w.contacts(s.contacts);
   w.contacts(s.remembered);
   w.integer(s.first_trial_accepted ? 1 : 0);
   w.integer(s.split);
   w.integer(s.calm);
   const SimulationTotals& t = s.totals;
-  for (long v : {t.steps, t.newton_iterations, t.substeps, t.contacts, t.advancer_stalls}) w.integer(v);
-  for (double v : {t.max_contact_force, t.max_total_contact_force, t.contact_force_sum, t.max_advancer_force,
-                   t.first_stall, t.tip_path_length}) {
+  for (long v : {t.steps, t.newton_iterations, t.substeps, t.contacts, t.advancer_stalls, t.saturated_steps,
+                 t.commands_outside_workspace, t.steps_outside_workspace}) {
+    w.integer(v);
+  }
+  for (double v :
+       {t.max_contact_force, t.max_total_contact_force, t.contact_force_sum, t.max_advancer_force, t.first_stall,
+        t.tip_path_length, t.max_current, t.max_saturation_error, t.saturation_error_sum, t.first_outside_time}) {
     w.number(v);
   }
+  w.vector(t.first_outside_position);
   w.number(s.first_reached);
   w.vector(s.previous_tip);
   return w.take();
@@ -154,20 +164,31 @@ SimulationSnapshot snapshot_from_bytes(std::string_view bytes) {
   const bool has_insertion = r.integer() != 0;
   const double insertion = r.number();
   if (has_insertion) s.command.insertion = insertion;
+  const bool has_gradient = r.integer() != 0;
+  PackedGradient gradient;
+  for (Eigen::Index k = 0; k < 5; ++k) gradient[k] = r.number();
+  if (has_gradient) s.command.gradient = gradient;
+  const bool has_force = r.integer() != 0;
+  const Eigen::Vector3d force = r.vector();
+  if (has_force) s.command.force = force;
   s.command_point = r.vector();
+  s.command_moment = r.vector();
   s.contacts = r.contacts();
   s.remembered = r.contacts();
   s.first_trial_accepted = r.integer() != 0;
   s.split = static_cast<int>(r.integer());
   s.calm = static_cast<int>(r.integer());
   SimulationTotals& t = s.totals;
-  for (long* v : {&t.steps, &t.newton_iterations, &t.substeps, &t.contacts, &t.advancer_stalls}) {
+  for (long* v : {&t.steps, &t.newton_iterations, &t.substeps, &t.contacts, &t.advancer_stalls, &t.saturated_steps,
+                  &t.commands_outside_workspace, &t.steps_outside_workspace}) {
     *v = static_cast<long>(r.integer());
   }
-  for (double* v : {&t.max_contact_force, &t.max_total_contact_force, &t.contact_force_sum, &t.max_advancer_force,
-                    &t.first_stall, &t.tip_path_length}) {
+  for (double* v :
+       {&t.max_contact_force, &t.max_total_contact_force, &t.contact_force_sum, &t.max_advancer_force, &t.first_stall,
+        &t.tip_path_length, &t.max_current, &t.max_saturation_error, &t.saturation_error_sum, &t.first_outside_time}) {
     *v = r.number();
   }
+  t.first_outside_position = r.vector();
   s.first_reached = r.number();
   s.previous_tip = r.vector();
   if (!r.done()) throw std::invalid_argument("the state has trailing data");

@@ -17,8 +17,9 @@ DipoleWrench dipole_wrench(const NodeDipole& dipole, const Vector3d& x, const Ei
   const Matrix3d R = q.toRotationMatrix();
   const Vector3d p = x + R * dipole.offset;
   const Vector3d m = R * dipole.moment;
-  const FieldSample s = field.sample(p, with_jacobian);
-  const Vector3d f = s.gradient.transpose() * m;
+  const FieldSample s = field.sample(p, with_jacobian && dipole.gradient_force);
+  // Torque only (the paper's model): the field still varies with the magnet's position, the force is dropped.
+  const Vector3d f = dipole.gradient_force ? Vector3d(s.gradient.transpose() * m) : Vector3d::Zero();
   const Vector3d b_body = R.transpose() * s.b;
   const Vector3d f_body = R.transpose() * f;
 
@@ -28,12 +29,15 @@ DipoleWrench dipole_wrench(const NodeDipole& dipole, const Vector3d& x, const Ei
   out.wrench.tail<3>() = dipole.moment.cross(b_body) + dipole.offset.cross(f_body);
   if (!with_jacobian) return out;
 
-  Matrix3d df_dp;  // column k: (dG/dp_k)^T m
-  for (int k = 0; k < 3; ++k) df_dp.col(k) = s.gradient_derivative[static_cast<std::size_t>(k)].transpose() * m;
+  Matrix3d df_dp = Matrix3d::Zero();  // column k: (dG/dp_k)^T m
+  if (dipole.gradient_force) {
+    for (int k = 0; k < 3; ++k) df_dp.col(k) = s.gradient_derivative[static_cast<std::size_t>(k)].transpose() * m;
+  }
   const Matrix3d dp_ddelta = -R * hat(dipole.offset);
   const Matrix3d dm_ddelta = -R * hat(dipole.moment);
   const Matrix3d df_dx = df_dp;
-  const Matrix3d df_ddelta = s.gradient.transpose() * dm_ddelta + df_dp * dp_ddelta;
+  const Matrix3d df_ddelta =
+      dipole.gradient_force ? Matrix3d(s.gradient.transpose() * dm_ddelta + df_dp * dp_ddelta) : Matrix3d::Zero();
   const Matrix3d db_body_dx = R.transpose() * s.gradient;
   const Matrix3d db_body_ddelta = hat(b_body) + R.transpose() * s.gradient * dp_ddelta;
   const Matrix3d df_body_dx = R.transpose() * df_dx;

@@ -3,7 +3,8 @@
 //   position p = x + R r, moment m = R m_b, energy U = -m . b(p)
 //   force    f = (grad b)^T m                         (world frame)
 //   torque   tau = m_b x (R^T b) + r x (R^T f)          (body frame, about the node)
-// and the exact derivative of (f, tau) with respect to (x, delta), R <- R exp(hat(delta)).
+// and the exact derivative of (f, tau) with respect to (x, delta), R <- R exp(hat(delta)). A dipole without
+// gradient_force feels tau = m_b x (R^T b(p)) alone (f = 0), b still sampled where the magnet is.
 #include <Eigen/Core>
 
 #include "mcrsim/field/magnetic_field.hpp"
