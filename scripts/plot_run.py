@@ -9,8 +9,11 @@ them:
                       centerline and mesh (from `mcrsim anatomy NAME --out DIR`, metres) are given: the
                       lumen's silhouette for vessels, the walls cut at the instrument's height for flat
                       phantoms;
-  time_series.png     desired field, inserted length, advancer force and contact forces over time.
+  time_series.png     desired field, inserted length, advancer force and contact forces over time, and the
+                      coil currents (with the steps a current limit cut short shaded) when the run's eMNS
+                      has coils (currents.csv).
 """
+import json
 import argparse
 from pathlib import Path
 
@@ -116,8 +119,25 @@ def trajectory(run, tip, shapes, centerline, triangles):
     plt.close(fig)
 
 
-def time_series(run, inputs, advancer, contacts):
-    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+def draw_currents(ax, currents, limit):
+    """Each coil's current over time; the steps a limit cut short shaded, the limits dashed."""
+    coils = [n for n in currents.dtype.names if n.startswith("i") and n[1:].isdigit()]
+    for n in coils:
+        ax.plot(currents["t"], currents[n], lw=1.0, label=f"coil {n[1:]}")
+    saturated = currents["saturated"] > 0
+    if saturated.any():
+        ax.fill_between(currents["t"], 0, 1, where=saturated, transform=ax.get_xaxis_transform(), color="#e6a0a0",
+                        alpha=0.5, step="mid", label="saturated")
+    if limit:
+        for sign in (1, -1):
+            ax.axhline(sign * limit, color="#8a2c2c", lw=0.8, ls="--")
+    ax.set_ylabel("coil current [A]")
+    ax.legend(fontsize=8, ncol=min(4, len(coils) + 1))
+
+
+def time_series(run, inputs, advancer, contacts, currents=None, limit=None):
+    panels = 5 if currents is not None else 4
+    fig, axes = plt.subplots(panels, 1, figsize=(9, 2.5 * panels), sharex=True)
     for c in ("bx", "by", "bz"):
         axes[0].plot(inputs["t"], inputs[c] * 1e3, label=c)
     axes[0].plot(inputs["t"], np.sqrt(inputs["bx"] ** 2 + inputs["by"] ** 2 + inputs["bz"] ** 2) * 1e3, "k--", lw=0.8,
@@ -139,8 +159,10 @@ def time_series(run, inputs, advancer, contacts):
     axes[3].plot(t, total * 1e3, label="sum of normal forces")
     axes[3].plot(t, largest * 1e3, label="largest contact")
     axes[3].set_ylabel("contact force [mN]")
-    axes[3].set_xlabel("t [s]")
     axes[3].legend(fontsize=8)
+    if currents is not None:
+        draw_currents(axes[4], currents, limit)
+    axes[-1].set_xlabel("t [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -164,7 +186,14 @@ def main():
     trajectory(run, tip, shapes, centerline, triangles)
     contacts_file = run / "contacts.csv"
     contacts = read(contacts_file) if contacts_file.stat().st_size > 60 else np.zeros(0)
-    time_series(run, read(run / "inputs_applied.csv"), read(run / "advancer.csv"), contacts)
+    currents, limit = None, None
+    if (run / "currents.csv").exists():
+        currents = read(run / "currents.csv")
+        summary = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+        emns = summary.get("emns", "")
+        if "limit " in emns:
+            limit = float(emns.split("limit ")[1].split(" A")[0])
+    time_series(run, read(run / "inputs_applied.csv"), read(run / "advancer.csv"), contacts, currents, limit)
 
 
 if __name__ == "__main__":

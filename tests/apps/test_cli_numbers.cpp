@@ -8,30 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "temp_folder.hpp"
+#include "cli.hpp"
 
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string out, err;
-};
-
-Result run(const std::string& arguments) {
-  const std::filesystem::path err = mcrsim::test::temp_file("cli_numbers_stderr.txt");
-  const std::string command = "'" + std::string(MCRSIM_CLI) + "' " + arguments + " 2>'" + err.string() + "'";
-  Result r;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) r.out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  r.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  return r;
-}
+using mcrsim::test::Result;
+using mcrsim::test::run;
 
 struct BadNumber {
   std::string command;  // the subcommand with its required arguments (files need not exist: parsing comes first)
@@ -97,6 +79,10 @@ const std::vector<BadNumber>& bad_numbers() {
       {"track video --out o", "--fps", {"nan", "-25"}},
       {"track video --out o", "--pair-distance", {"nan,0.02", "0.005,-1"}},
       {"export run --out o", "--scale", {"nan", "0"}},
+      {"export run --out o --field", "--time", {"nan", "-1"}},
+      {"export run --out o --field", "--min", {"nan,0,0"}},
+      {"export run --out o --field", "--count", {"0,1,1"}},
+      {"export run --out o --field", "--half-width", {"nan", "0"}},
       {"calibrate-emns m.csv --out o.yaml", "--sources-per-coil", {"0", "nan"}},
       {"calibrate-emns m.csv --out o.yaml", "--order", {"0", "9"}},
   };

@@ -175,6 +175,33 @@ TEST(MagneticDipole, WrenchIsMinusEnergyGradientAndJacobianIsExact) {
   }
 }
 
+// The paper's torque-only model: no force, and the torque's exact Jacobian (b still varies with the position).
+TEST(MagneticDipole, TorqueOnlyDipoleHasNoForceAndAnExactJacobian) {
+  test::QuadraticField field;
+  std::mt19937 rng(6);
+  NodeDipole d{0, Vector3d(0.002, 0.0, 0.0), Vector3d(0.01, 0.002, -0.004), false};
+  NodeDipole full = d;
+  full.gradient_force = true;
+  const Vector3d x0(0.01, -0.02, 0.03);
+  const Quaterniond q0 = random_rotation(rng, 0.7);
+  const DipoleWrench w = dipole_wrench(d, x0, q0, field, true);
+  EXPECT_EQ(w.wrench.head<3>().norm(), 0.0);
+  // The torque is m_b x R^T b(p) alone: the full model's torque less its force's moment about the node.
+  const DipoleWrench f = dipole_wrench(full, x0, q0, field, false);
+  const Vector3d torque = f.wrench.tail<3>() - d.offset.cross(q0.conjugate() * Vector3d(f.wrench.head<3>()));
+  EXPECT_LT((w.wrench.tail<3>() - torque).norm(), 1e-14 * torque.norm());
+  for (int k = 0; k < 6; ++k) {
+    const double eps = 1e-7;
+    Vector3d xp = x0, xm = x0;
+    Quaterniond qp = q0, qm = q0;
+    perturb(xp, qp, k, eps);
+    perturb(xm, qm, k, -eps);
+    const Vector6d col =
+        (dipole_wrench(d, xp, qp, field, false).wrench - dipole_wrench(d, xm, qm, field, false).wrench) / (2 * eps);
+    EXPECT_LT((w.jacobian.col(k) - col).cwiseAbs().maxCoeff(), 1e-6 * w.jacobian.cwiseAbs().maxCoeff()) << k;
+  }
+}
+
 TEST(MagneticDipole, UniformFieldGivesPureCouple) {
   UniformField field(Vector3d(0.0, 0.02, 0.0));
   NodeDipole d{0, Vector3d::Zero(), Vector3d(0.05, 0, 0)};
