@@ -47,16 +47,26 @@ class Simulation(_mcrsim.Simulation):
         source = _mcrsim.SceneSource.from_dict(scene, None if base_dir is None else os.fspath(base_dir))
         return cls(None, _source=source)
 
-    def step(self, field=None, insertion_speed: float = 0.0, insertion=None) -> None:
+    def step(self, field=None, insertion_speed: float = 0.0, insertion=None, gradient=None, force=None) -> None:
         """Advances one time step under the desired field (T, at the control point) and advancer speed (m/s),
-        or an inserted length (m); without arguments, under the scene's inputs schedule."""
+        or an inserted length (m); without arguments, under the scene's inputs schedule. A coil-driven eMNS also
+        takes a desired gradient at the control point (T/m: dBx/dx, dBx/dy, dBx/dz, dBy/dy, dBy/dz) or a desired
+        force on the distal magnet (N)."""
         if field is not None:
             field = np.asarray(field, dtype=float)
             if field.shape != (3,) or not np.all(np.isfinite(field)):
                 raise SceneError(f"field: expected three finite numbers in tesla, got {field.tolist()}")
         if not np.isfinite(insertion_speed):
             raise SceneError(f"insertion_speed: expected a finite speed in m/s, got {insertion_speed}")
-        super().step(field, float(insertion_speed), None if insertion is None else float(insertion))
+        if gradient is not None:
+            gradient = np.asarray(gradient, dtype=float)
+            if gradient.shape != (5,) or not np.all(np.isfinite(gradient)):
+                raise SceneError(f"gradient: expected five finite numbers in T/m, got {gradient.tolist()}")
+        if force is not None:
+            force = np.asarray(force, dtype=float)
+            if force.shape != (3,) or not np.all(np.isfinite(force)):
+                raise SceneError(f"force: expected three finite numbers in newtons, got {force.tolist()}")
+        super().step(field, float(insertion_speed), None if insertion is None else float(insertion), gradient, force)
 
     def run(self, inputs=None, duration=None, out=None) -> dict:
         """Runs as `mcrsim run` does: the inputs (a CSV path, or an array with the columns

@@ -140,9 +140,11 @@ class PySimulation {
     return *source_;
   }
 
-  void step(const std::optional<Eigen::Vector3d>& field, double speed, std::optional<double> insertion) {
+  void step(const std::optional<Eigen::Vector3d>& field, double speed, std::optional<double> insertion,
+            const std::optional<PackedGradient>& gradient, const std::optional<Eigen::Vector3d>& force) {
+    if (gradient && force) throw InputError("", "gradient", "expected a gradient or a force to command, not both");
     const py::gil_scoped_release release;
-    if (!field && speed == 0.0 && !insertion) {
+    if (!field && speed == 0.0 && !insertion && !gradient && !force) {
       sim_->step();
       return;
     }
@@ -150,6 +152,8 @@ class PySimulation {
     c.field = field.value_or(Eigen::Vector3d::Zero());
     c.insertion_speed = speed;
     c.insertion = insertion;
+    c.gradient = gradient;
+    c.force = force;
     sim_->step(c);
   }
 
@@ -220,6 +224,11 @@ py::dict totals(const Simulation& sim) {
   d["contact_force_sum"] = t.contact_force_sum;
   d["max_advancer_force"] = t.max_advancer_force;
   d["tip_path_length"] = t.tip_path_length;
+  d["max_current"] = t.max_current;
+  d["saturated_steps"] = t.saturated_steps;
+  d["max_saturation_error"] = t.max_saturation_error;
+  d["steps_outside_workspace"] = t.steps_outside_workspace;
+  d["commands_outside_workspace"] = t.commands_outside_workspace;
   return d;
 }
 
@@ -271,7 +280,7 @@ PYBIND11_MODULE(_mcrsim, m) {
   py::class_<PySimulation>(m, "Simulation")
       .def(py::init<SceneSource>(), py::arg("source"))
       .def("step", &PySimulation::step, py::arg("field") = std::nullopt, py::arg("insertion_speed") = 0.0,
-           py::arg("insertion") = std::nullopt)
+           py::arg("insertion") = std::nullopt, py::arg("gradient") = std::nullopt, py::arg("force") = std::nullopt)
       .def("run", &PySimulation::run, py::arg("inputs") = std::nullopt, py::arg("duration") = std::nullopt,
            py::arg("out") = std::nullopt)
       .def_property_readonly("source", &PySimulation::source)

@@ -152,3 +152,25 @@ def test_run_with_an_array_equals_run_with_the_csv(scenes, tmp_path):
     np.testing.assert_array_equal(a["t"], b["t"])
     np.testing.assert_array_equal(a["tip_position"], b["tip_position"])
     np.testing.assert_array_equal(a["tip_quaternion"], b["tip_quaternion"])
+
+
+def test_gradient_and_force_commands_drive_a_coil_driven_emns():
+    scene = dict(CANTILEVER, emns={"type": "coils", "system": "eight_coil", "control": "magnet"})
+    sim = mcrsim.Simulation.from_dict(scene)
+    g = (0.0, 0.01, 0.0, 0.0, 0.0)  # dBx/dy = 10 mT/m, no field at the magnet: a pure sideways pull
+    for _ in range(100):
+        sim.step(field=(0.0, 0.0, 0.0), gradient=g)
+    assert sim.tip_position[1] > 1e-4  # pulled towards +y by F = (grad b)^T m
+    assert np.linalg.norm(sim.field_at_tip) < 1e-6
+    assert len(sim.currents) == 8
+    totals = sim.totals
+    assert totals["max_current"] == pytest.approx(np.abs(sim.currents).max(), rel=0.5)
+    assert totals["saturated_steps"] == 0 and totals["steps_outside_workspace"] == 0
+    forced = mcrsim.Simulation.from_dict(scene)
+    for _ in range(100):
+        forced.step(field=(0.0, 0.0, 0.0), force=(0.0, 1e-5, 0.0))
+    assert forced.tip_position[1] > 1e-5
+    with pytest.raises(mcrsim.SceneError, match="gradient"):
+        sim.step(gradient=g, force=(0.0, 1e-5, 0.0))
+    with pytest.raises(mcrsim.SceneError, match="uniform field has no gradient"):
+        mcrsim.Simulation.from_dict(CANTILEVER).step(field=(0.0, 0.0, 0.0), gradient=g)
