@@ -14,6 +14,9 @@ struct RandomVessel {
   std::string preset;            // the Table I instrument preset sized for it
   double insertion = 0.01;       // inserted length at t = 0, m
   double alarm_distance = 1e-3;  // m
+  // N: the advancer stalls rather than push harder (a real advancer's limit; a displacement-controlled push of a
+  // wire jammed by random inputs otherwise reaches tens of newtons).
+  double max_advancer_force = 0.5;
   std::string description;       // one line: kind and the drawn dimensions
 };
 

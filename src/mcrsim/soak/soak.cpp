@@ -94,6 +94,7 @@ std::string vessel_yaml(const std::string& name, const RandomVessel& v) {
     << number(e.position.z()) << "], orientation: [" << number(q.x()) << ", " << number(q.y()) << ", " << number(q.z())
     << ", " << number(q.w()) << "]}\n"
     << "  insertion: " << number(v.insertion) << "\n"
+    << "  advancer: {max_force: " << number(v.max_advancer_force) << "}\n"
     << "environment:\n"
     << "  - {mesh: " << name << ".stl}\n";
   return s.str();
