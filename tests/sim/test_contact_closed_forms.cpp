@@ -1,6 +1,7 @@
 // Contact forces of the coupled rod against closed forms: a cantilever propped by a wall under a tip load (the
-// wall reaction of the statics), and a rod on an inclined plane under gravity (sticking below tan(alpha) = mu,
-// sliding with g (sin alpha - mu cos alpha) above).
+// wall reaction of the statics), a soft rod drawn around a fixed cylinder (the capstan law T1 / T0 = e^(mu theta)),
+// and a rod on an inclined plane under gravity (sticking below tan(alpha) = mu, sliding with
+// g (sin alpha - mu cos alpha) above).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -123,6 +124,98 @@ TEST(ContactClosedForm, ProppedCantileverWallReactionIsTheStatics) {
   // Measured 1.2e-3 and 3.0e-3: the error is the linearised contact correction's, not the discretisation's.
   EXPECT_LT(coarse, 2.5e-3);
   EXPECT_LT(fine, 6e-3);
+}
+
+// (b) The capstan law: a soft rod (E 10 MPa, d 0.5 mm) wrapped half way (theta = pi) around a fixed cylinder of
+// radius R = 20 mm (faceted), one end loaded with T0 = 10 mN pulling it off the cylinder, the other drawn away at
+// 5 mm/s so that the rod slides over the cylinder with friction mu = 0.3: a rope would need T1 = T0 e^(mu theta) =
+// 2.566 T0 at the drawn end. The rod's bending stiffness makes the difference; it shrinks towards the rope's law as
+// the rod gets thinner at the same strain (d 0.5 -> 0.25 mm, elements and facets refined with it).
+TriangleMesh cylinder_mesh(double radius, int facets, double half_height) {
+  std::vector<test::Triangle> t;
+  const double r = radius / std::cos(std::numbers::pi / facets);  // facets tangent to the cylinder at their middle
+  for (int k = 0; k < facets; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / facets, b = 2.0 * std::numbers::pi * (k + 1) / facets;
+    const Vector3d p(r * std::cos(a), r * std::sin(a), -half_height), q(r * std::cos(b), r * std::sin(b), -half_height);
+    const Vector3d dz(0, 0, 2 * half_height);
+    t.push_back({p, q, q + dz});  // counter-clockwise seen from outside: the free space is outside the cylinder
+    t.push_back({p, q + dz, p + dz});
+  }
+  return plane_mesh("capstan_cylinder_" + std::to_string(facets), t);
+}
+
+double capstan_ratio(double d, int elements_per_length, int facets) {
+  // T0 grows with the cross-section, so that the strain (0.5 .. 1.3 %) and the slide are the same for every d.
+  const double R = 0.02, tail = 0.03, mu = 0.3, T0 = 0.01 * (d / 0.5e-3) * (d / 0.5e-3), speed = 5e-3;
+  const double r = 0.5 * d, rho = R + r;  // the axis lies on the cylinder at R + r
+  const double length = 2.0 * tail + std::numbers::pi * rho;
+  const int elements = static_cast<int>(std::lround(elements_per_length * length));
+  SegmentSpec seg = solid(length, elements, d, 10e6);
+  // A heavy rod (1e5 kg/m^3), so that a time step's free motion under T0 stays small beside the rod's radius; its
+  // inertia in the steady slide (v^2 / R: 6e-7 N) is 2e-5 of T0.
+  seg.density = 1e5;
+  const Rod rod = discretize({seg}, {});
+  StepperSettings settings;
+  settings.rayleigh_stiffness = 0.0;
+  settings.rayleigh_mass = 1.0;  // damps the start's transients; its drag in the slide, 1/s x mass x v, is 3e-4 T0
+  Harness run(rod, settings, cylinder_mesh(R, facets, 0.01), mu);
+  // U shape in the z = 0 plane: in along y = -rho (+x), half way round the cylinder's +x side, out along y = +rho.
+  RodState& state = run.state;
+  state = straight_state(rod, Pose{});
+  for (int i = 0; i < rod.nodes(); ++i) {
+    const double s = rod.arc_length[static_cast<std::size_t>(i)];
+    Vector3d p;
+    double heading;
+    if (s <= tail) {
+      p = Vector3d(s - tail, -rho, 0);
+      heading = 0.0;
+    } else if (s <= tail + std::numbers::pi * rho) {
+      const double phi = (s - tail) / rho;  // swept angle
+      p = Vector3d(rho * std::sin(phi), -rho * std::cos(phi), 0);
+      heading = phi;
+    } else {
+      p = Vector3d(-(s - tail - std::numbers::pi * rho), rho, 0);
+      heading = std::numbers::pi;
+    }
+    state.position[static_cast<std::size_t>(i)] = p;
+    state.orientation[static_cast<std::size_t>(i)] = Eigen::Quaterniond(Eigen::AngleAxisd(heading, Vector3d::UnitZ()));
+  }
+  const Vector3d start = state.position[0];
+  const double dt = 0.001;
+  double pull = 0.0;
+  int samples = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const double t = (k + 1) * dt;
+    // T0 pulls the free end off the cylinder (-x), ramped up over 0.2 s; the drawn end moves away along -x from 0.3 s.
+    run.loads.node_wrench.back().head<3>() = Vector3d(-T0 * std::min(1.0, t / 0.2), 0, 0);
+    const double drawn = t < 0.3 ? 0.0 : speed * (t - 0.3);
+    run.loads.prescribed = {{0, start - Vector3d(drawn, 0, 0), Eigen::Quaterniond::Identity()}};
+    run.step(dt);
+    if (t > 1.0) {  // steady sliding
+      pull += -run.reaction[0].x();
+      ++samples;
+    }
+  }
+  const double ratio = pull / samples / T0;
+  std::printf(
+      "capstan, %d elements (%.0f per m), %d facets: T1 / T0 = %.4f, e^(mu pi) = %.4f, error %.2e; %zu contacts, free "
+      "end at (%.2f, %.2f, %.2f) mm\n",
+      elements, static_cast<double>(elements_per_length), facets, ratio, std::exp(mu * std::numbers::pi),
+      std::abs(ratio / std::exp(mu * std::numbers::pi) - 1.0), run.contacts.size(), 1e3 * state.position.back().x(),
+      1e3 * state.position.back().y(), 1e3 * state.position.back().z());
+  return ratio;
+}
+
+TEST(ContactClosedForm, RodDrawnAroundACylinderNeedsTheCapstanRatio) {
+  const double exact = std::exp(0.3 * std::numbers::pi);
+  const double coarse = std::abs(capstan_ratio(0.5e-3, 600, 96) / exact - 1.0);
+  const double fine = std::abs(capstan_ratio(0.25e-3, 1200, 192) / exact - 1.0);
+  // Measured 1.94e-2 and 1.21e-2: the rod leaves the cylinder a bending length sqrt(EI / T) before the rope's
+  // tangent points (1.8 and 0.9 mm at T0), so the wrap is shorter than pi by about that over R at each end; halving
+  // d at the same strain halves that length, and the error falls towards the rope's law.
+  EXPECT_LT(coarse, 0.025);
+  EXPECT_LT(fine, 0.015);
+  EXPECT_LT(fine, 0.7 * coarse);
 }
 
 // (c) A rod lying along the slope of a plane inclined at alpha, under gravity, friction mu = 0.3: it sticks for
