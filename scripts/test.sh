@@ -42,8 +42,9 @@ cmake --build "$dir" -j2
 # Two at a time (the machine's cores): every test process writes under a temporary folder of its own.
 ctest --test-dir "$dir" --output-on-failure -j2
 
-# Soak, CI size (MCRSIM_SOAK=1): 300 randomised 2 s episodes over every shipped scene and two random vessels,
-# every step checked; exit status 3 and the reproducers in $dir/soak-ci/ when any episode fails.
-if [ "${MCRSIM_SOAK:-0}" = 1 ]; then
+# Soak, CI size (the release build; MCRSIM_SOAK=0 skips it): 300 randomised 2 s episodes over every shipped scene
+# and two random vessels, every step checked; exit status 3 and the reproducers in $dir/soak-ci/ when any episode
+# fails.
+if [ "$dir" = build ] && [ "${MCRSIM_SOAK:-1}" = 1 ]; then
   "$dir/apps/mcrsim/mcrsim" soak --episodes 300 --duration 2 --seed 1 --jobs 2 --random-vessels 2 --budget 30 --out "$dir/soak-ci"
 fi
