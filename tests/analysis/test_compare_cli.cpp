@@ -13,6 +13,7 @@
 #include <string>
 
 #include "../temp_folder.hpp"
+#include "cli_runner.hpp"
 #include "mcrsim/analysis/tip_comparison.hpp"
 #include "shared_data.hpp"
 
@@ -22,11 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-struct RunResult {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
+using RunResult = test::Result;
 
 fs::path scratch(const std::string& name) { return test::fresh_folder("compare_cli/" + name); }
 
@@ -38,19 +35,7 @@ std::string slurp(const fs::path& path) {
 }
 
 RunResult run(const std::string& arguments, const fs::path& dir, const std::string& environment = "") {
-  const fs::path err = dir / "stderr.txt";
-  const std::string command =
-      environment + " '" + std::string(MCRSIM_CLI) + "' " + arguments + " 2>'" + err.string() + "'";
-  RunResult r;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) r.out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = slurp(err);
-  return r;
+  return test::run_cli(arguments, dir / "stderr.txt", environment);
 }
 
 // A small pair of files whose comparison is known: the simulation is 3 mm right of the experiment.

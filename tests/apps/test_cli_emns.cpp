@@ -7,7 +7,7 @@
 #include <fstream>
 #include <string>
 
-#include "cli.hpp"
+#include "cli_runner.hpp"
 
 namespace {
 

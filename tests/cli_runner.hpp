@@ -16,9 +16,11 @@ struct Result {
   std::string out, err;
 };
 
-inline Result run(const std::string& arguments) {
-  const std::filesystem::path err = mcrsim::test::temp_file("cli_stderr.txt");
-  const std::string command = "'" + std::string(MCRSIM_CLI) + "' " + arguments + " 2>'" + err.string() + "'";
+// `environment` (e.g. "MCRSIM_SHARED_DIR=/x") is put before the program; standard error goes through `err`.
+inline Result run_cli(const std::string& arguments, const std::filesystem::path& err,
+                      const std::string& environment = "") {
+  const std::string command =
+      environment + " '" + std::string(MCRSIM_CLI) + "' " + arguments + " 2>'" + err.string() + "'";
   Result r;
   FILE* pipe = ::popen(command.c_str(), "r");
   if (pipe == nullptr) return r;
@@ -31,5 +33,7 @@ inline Result run(const std::string& arguments) {
   r.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   return r;
 }
+
+inline Result run(const std::string& arguments) { return run_cli(arguments, temp_file("cli_stderr.txt")); }
 
 }  // namespace mcrsim::test
