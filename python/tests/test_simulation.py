@@ -172,5 +172,7 @@ def test_gradient_and_force_commands_drive_a_coil_driven_emns():
     assert forced.tip_position[1] > 1e-5
     with pytest.raises(mcrsim.SceneError, match="gradient"):
         sim.step(gradient=g, force=(0.0, 1e-5, 0.0))
-    with pytest.raises(mcrsim.SceneError, match="uniform field has no gradient"):
-        mcrsim.Simulation.from_dict(CANTILEVER).step(field=(0.0, 0.0, 0.0), gradient=g)
+    ideal = mcrsim.Simulation.from_dict(CANTILEVER)
+    with pytest.raises(mcrsim.SceneError, match="needs a coil-driven eMNS"):
+        ideal.step(field=(0.0, 0.0, 0.0), gradient=g)
+    assert ideal.t == 0.0  # refused before anything changed

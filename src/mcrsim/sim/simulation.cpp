@@ -89,15 +89,19 @@ Simulation::Simulation(const Scene& scene, InputSchedule inputs, const anatomy::
   prescribe_outside_nodes();
   previous_tip_ = state_.position.back();
   command_ = inputs_.at(0.0);
-  if ((inputs_.has_gradient() || inputs_.has_force()) && !emns_->takes_gradient_commands()) {
+  check_command(command_, inputs_.source().string());
+  command_emns(false);
+}
+
+void Simulation::check_command(const InputSample& c, const std::string& source) const {
+  if ((c.gradient || c.force) && !emns_->takes_gradient_commands()) {
     throw InputError(
-        inputs_.source().string(), inputs_.has_gradient() ? "columns gxx,gxy,gxz,gyy,gyz" : "columns fx,fy,fz",
+        source, c.gradient ? "columns gxx,gxy,gxz,gyy,gyz" : "columns fx,fy,fz",
         "a gradient or force command needs a coil-driven eMNS (emns type mpem or coils), not " + emns_->describe());
   }
-  if (inputs_.has_force() && rod_.magnet_dipoles == 0) {
-    throw InputError(inputs_.source().string(), "columns fx,fy,fz", "a force command needs a magnet on the instrument");
+  if (c.force && rod_.magnet_dipoles == 0) {
+    throw InputError(source, "columns fx,fy,fz", "a force command needs a magnet on the instrument");
   }
-  command_emns(false);
 }
 
 const NodeDipole* Simulation::distal_dipole() const {
@@ -344,6 +348,8 @@ void Simulation::solve_with_advancer(double held) {
 
 void Simulation::step(const InputSample& command) {
   const double dt = scene_.time_step;
+  // A command the eMNS cannot take at all is refused before anything changes.
+  check_command(command, inputs_.source().string());
   // 1. Operator inputs at the end of the step (backward Euler is implicit in the loads too).
   command_ = command;
   const double held = inserted_;

@@ -113,7 +113,10 @@ class Simulation {
 
  private:
   void prescribe_outside_nodes();
-  void command_emns(bool count);       // 2. currents from the command (counted in the totals for a step)
+  void command_emns(bool count);  // 2. currents from the command (counted in the totals for a step)
+  // InputError for a command the eMNS cannot take (a gradient or force asked of an ideal field; a force without a
+  // magnet), naming `source` (the inputs file, or empty for a live command).
+  void check_command(const InputSample& c, const std::string& source) const;
   void watch_workspace();              // after a step: magnets outside the eMNS's valid volume
   std::string workspace_note() const;  // for a stop's message: where and when the magnets left it
   const NodeDipole* distal_dipole() const;
