@@ -29,7 +29,7 @@ struct EmnsSpec {
 //              control: center | magnet, center [x,y,z] (world; default the calibration origin),
 //              max_current (A, one number or one per coil), saturation: scale | clip,
 //              allocation: pseudo_inverse | minimum_norm, gradient_weight (m)
-//   coils:     system: default | eight_coil, or coils: [{position, axis, radius, length, turns, core_gain, max_current}]
+//   coils:     system: default|eight_coil, or coils: [{position, axis, radius, length, turns, core_gain, max_current}]
 //              with an optional workspace [[xmin,xmax],[ymin,ymax],[zmin,zmax]]; then the mpem keys except
 //              calibration (max_current overrides the coils' own limits)
 //   permanent: magnets: [{pose, moment (A m^2) | remanence (T) and volume (m^3)}]

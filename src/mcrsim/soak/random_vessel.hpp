@@ -17,7 +17,7 @@ struct RandomVessel {
   // N: the advancer stalls rather than push harder (a real advancer's limit; a displacement-controlled push of a
   // wire jammed by random inputs otherwise reaches tens of newtons).
   double max_advancer_force = 0.5;
-  std::string description;       // one line: kind and the drawn dimensions
+  std::string description;  // one line: kind and the drawn dimensions
 };
 
 RandomVessel random_vessel(Random& random);
