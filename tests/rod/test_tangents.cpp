@@ -150,6 +150,23 @@ TEST(CosseratElement, RigidMotionCarriesNoEnergy) {
   EXPECT_LT(f.gradient_a.norm() + f.gradient_b.norm(), 1e-9);
 }
 
+// Central differences (step 1e-7) of a dipole's energy and wrench along degree of freedom k of its node.
+struct DipoleDifference {
+  double energy = 0.0;
+  Vector6d wrench = Vector6d::Zero();
+};
+DipoleDifference dipole_difference(const NodeDipole& d, const Vector3d& x0, const Quaterniond& q0,
+                                   const MagneticField& field, int k) {
+  const double eps = 1e-7;
+  Vector3d xp = x0, xm = x0;
+  Quaterniond qp = q0, qm = q0;
+  perturb(xp, qp, k, eps);
+  perturb(xm, qm, k, -eps);
+  const DipoleWrench wp = dipole_wrench(d, xp, qp, field, false);
+  const DipoleWrench wm = dipole_wrench(d, xm, qm, field, false);
+  return {(wp.energy - wm.energy) / (2 * eps), (wp.wrench - wm.wrench) / (2 * eps)};
+}
+
 TEST(MagneticDipole, WrenchIsMinusEnergyGradientAndJacobianIsExact) {
   test::QuadraticField field;
   std::mt19937 rng(5);
@@ -158,20 +175,12 @@ TEST(MagneticDipole, WrenchIsMinusEnergyGradientAndJacobianIsExact) {
   const Quaterniond q0 = random_rotation(rng, 0.7);
   const DipoleWrench w = dipole_wrench(d, x0, q0, field, true);
   for (int k = 0; k < 6; ++k) {
-    const double eps = 1e-7;
-    Vector3d xp = x0, xm = x0;
-    Quaterniond qp = q0, qm = q0;
-    perturb(xp, qp, k, eps);
-    perturb(xm, qm, k, -eps);
-    const DipoleWrench wp = dipole_wrench(d, xp, qp, field, false);
-    const DipoleWrench wm = dipole_wrench(d, xm, qm, field, false);
-    const double energy_fd = (wp.energy - wm.energy) / (2 * eps);
-    EXPECT_NEAR(w.wrench[k], -energy_fd, 1e-8 * w.wrench.cwiseAbs().maxCoeff()) << "dof " << k;
-    const Vector6d col = (wp.wrench - wm.wrench) / (2 * eps);
-    EXPECT_LT((w.jacobian.col(k) - col).cwiseAbs().maxCoeff(), 1e-6 * w.jacobian.cwiseAbs().maxCoeff())
+    const DipoleDifference fd = dipole_difference(d, x0, q0, field, k);
+    EXPECT_NEAR(w.wrench[k], -fd.energy, 1e-8 * w.wrench.cwiseAbs().maxCoeff()) << "dof " << k;
+    EXPECT_LT((w.jacobian.col(k) - fd.wrench).cwiseAbs().maxCoeff(), 1e-6 * w.jacobian.cwiseAbs().maxCoeff())
         << "dof " << k << "\n"
         << w.jacobian.col(k).transpose() << "\n"
-        << col.transpose();
+        << fd.wrench.transpose();
   }
 }
 
@@ -191,13 +200,7 @@ TEST(MagneticDipole, TorqueOnlyDipoleHasNoForceAndAnExactJacobian) {
   const Vector3d torque = f.wrench.tail<3>() - d.offset.cross(q0.conjugate() * Vector3d(f.wrench.head<3>()));
   EXPECT_LT((w.wrench.tail<3>() - torque).norm(), 1e-14 * torque.norm());
   for (int k = 0; k < 6; ++k) {
-    const double eps = 1e-7;
-    Vector3d xp = x0, xm = x0;
-    Quaterniond qp = q0, qm = q0;
-    perturb(xp, qp, k, eps);
-    perturb(xm, qm, k, -eps);
-    const Vector6d col =
-        (dipole_wrench(d, xp, qp, field, false).wrench - dipole_wrench(d, xm, qm, field, false).wrench) / (2 * eps);
+    const Vector6d col = dipole_difference(d, x0, q0, field, k).wrench;
     EXPECT_LT((w.jacobian.col(k) - col).cwiseAbs().maxCoeff(), 1e-6 * w.jacobian.cwiseAbs().maxCoeff()) << k;
   }
 }

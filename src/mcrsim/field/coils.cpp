@@ -234,55 +234,52 @@ CoilSystem CoilSystem::read(const YamlReader& reader) {
   return CoilSystem("coils", std::move(coils), max_current, box);
 }
 
+namespace {
+// A solenoid below the workspace aimed at p0 (the frame origin): its axis `tilt` from the vertical at `azimuth`, its
+// front face `face_distance` from p0; the rest of the winding as given.
+Winding aimed_at_p0(Winding w, double tilt, double azimuth, double face_distance) {
+  w.axis = Eigen::Vector3d(-std::sin(tilt) * std::cos(azimuth), -std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
+  w.center = -(face_distance + 0.5 * w.length) * w.axis;
+  return w;
+}
+
+WorkspaceBox cube(double half_width) {
+  WorkspaceBox box;
+  box.min = Eigen::Vector3d::Constant(-half_width);
+  box.max = Eigen::Vector3d::Constant(half_width);
+  return box;
+}
+}  // namespace
+
 CoilSystem default_three_coil_system() {
   // Axes at the magic angle from the vertical are mutually orthogonal (tan^2 = 2), so A(p0) is a multiple of an
   // orthogonal matrix: every field direction at p0 costs the same current.
   const double tilt = std::atan(std::sqrt(2.0));
-  const double face_distance = 0.2;
+  Winding w;
+  w.radius = 0.1;
+  w.length = 0.2;
+  w.turns = 600;
+  w.core_gain = 5.0;
   std::vector<Winding> coils;
-  for (int j = 0; j < 3; ++j) {
-    const double azimuth = 2.0 * std::numbers::pi * j / 3.0;
-    Winding w;
-    w.axis = Eigen::Vector3d(-std::sin(tilt) * std::cos(azimuth), -std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
-    w.radius = 0.1;
-    w.length = 0.2;
-    w.turns = 600;
-    w.core_gain = 5.0;
-    w.center = -(face_distance + 0.5 * w.length) * w.axis;
-    coils.push_back(w);
-  }
-  WorkspaceBox box;
-  box.min = Eigen::Vector3d::Constant(-0.1);
-  box.max = Eigen::Vector3d::Constant(0.1);
-  return CoilSystem("default three-coil system", std::move(coils), Eigen::Vector3d::Constant(50.0), box);
+  for (int j = 0; j < 3; ++j) coils.push_back(aimed_at_p0(w, tilt, 2.0 * std::numbers::pi * j / 3.0, 0.2));
+  return CoilSystem("default three-coil system", std::move(coils), Eigen::Vector3d::Constant(50.0), cube(0.1));
 }
 
-}  // namespace mcrsim
-
-namespace mcrsim {
-
 CoilSystem eight_coil_system() {
-  const double face_distance = 0.2;
+  Winding w;
+  w.radius = 0.06;
+  w.length = 0.15;
+  w.turns = 500;
+  w.core_gain = 5.0;
   std::vector<Winding> coils;
   for (int ring = 0; ring < 2; ++ring) {
     const double tilt = (ring == 0 ? 35.0 : 80.0) * std::numbers::pi / 180.0;
     for (int j = 0; j < 4; ++j) {
       const double azimuth = std::numbers::pi / 2.0 * j + (ring == 0 ? 0.0 : std::numbers::pi / 4.0);
-      Winding w;
-      w.axis =
-          Eigen::Vector3d(-std::sin(tilt) * std::cos(azimuth), -std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
-      w.radius = 0.06;
-      w.length = 0.15;
-      w.turns = 500;
-      w.core_gain = 5.0;
-      w.center = -(face_distance + 0.5 * w.length) * w.axis;
-      coils.push_back(w);
+      coils.push_back(aimed_at_p0(w, tilt, azimuth, 0.2));
     }
   }
-  WorkspaceBox box;
-  box.min = Eigen::Vector3d::Constant(-0.08);
-  box.max = Eigen::Vector3d::Constant(0.08);
-  return CoilSystem("eight-coil system", std::move(coils), Eigen::VectorXd::Constant(8, 30.0), box);
+  return CoilSystem("eight-coil system", std::move(coils), Eigen::VectorXd::Constant(8, 30.0), cube(0.08));
 }
 
 CoilSystem builtin_coil_system(const std::string& name) {

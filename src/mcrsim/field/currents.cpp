@@ -104,10 +104,10 @@ bool minimum_norm_within_limits(const Eigen::MatrixXd& M, const Eigen::VectorXd&
     return value;
   };
   Eigen::VectorXd lambda = Eigen::VectorXd::Zero(rows);
-  Eigen::VectorXd primal = Eigen::VectorXd::Zero(n);
   const double regularisation = 1e-14 * (M * M.transpose()).norm();
   for (int iteration = 0; iteration < 100; ++iteration) {
-    primal = clamp(M.transpose() * lambda);
+    const Eigen::VectorXd y = M.transpose() * lambda;
+    const Eigen::VectorXd primal = clamp(y);
     const Eigen::VectorXd gradient = t - M * primal;
     if (gradient.norm() <= tolerance) {
       x = primal;
@@ -115,7 +115,6 @@ bool minimum_norm_within_limits(const Eigen::MatrixXd& M, const Eigen::VectorXd&
     }
     // Generalised Hessian M D M^T, D the coils inside their limits; a tiny ridge where all of a direction's coils
     // are at their limits (then the step there is the gradient's, the dual rising without bound if infeasible).
-    const Eigen::VectorXd y = M.transpose() * lambda;
     Eigen::MatrixXd H = regularisation * Eigen::MatrixXd::Identity(rows, rows);
     for (Eigen::Index j = 0; j < n; ++j) {
       if (std::abs(y[j]) < c[j]) H.noalias() += M.col(j) * M.col(j).transpose();

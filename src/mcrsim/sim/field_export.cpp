@@ -2,48 +2,14 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
-
 #include "mcrsim/core/error.hpp"
 #include "mcrsim/core/numeric_csv.hpp"
 #include "mcrsim/field/current_driven_emns.hpp"
 #include "mcrsim/field/field_grid.hpp"
 #include "mcrsim/field/field_io.hpp"
+#include "mcrsim/sim/vtk_export.hpp"
 
 namespace mcrsim {
-
-void write_field_vtp(const std::filesystem::path& file, const std::vector<GridSample>& grid) {
-  std::ofstream out(file);
-  if (!out) throw InputError(file.string(), "", "cannot write the file (is the output folder writable?)");
-  const auto number = [](double v) { return fmt::format("{}", v); };
-  const auto vectors = [&](const std::string& attributes, auto&& value) {
-    out << "        <DataArray type=\"Float64\"" << attributes << " NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (const GridSample& g : grid) {
-      const Eigen::Vector3d v = value(g);
-      out << "          " << number(v.x()) << " " << number(v.y()) << " " << number(v.z()) << "\n";
-    }
-    out << "        </DataArray>\n";
-  };
-  out << "<?xml version=\"1.0\"?>\n"
-         "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-         "  <PolyData>\n";
-  out << "    <Piece NumberOfPoints=\"" << grid.size() << "\" NumberOfVerts=\"" << grid.size()
-      << "\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
-  out << "      <PointData Scalars=\"B_magnitude\" Vectors=\"B\">\n";
-  vectors(" Name=\"B\"", [](const GridSample& g) { return g.b; });
-  out << "        <DataArray type=\"Float64\" Name=\"B_magnitude\" format=\"ascii\">\n          ";
-  for (std::size_t i = 0; i < grid.size(); ++i) out << (i == 0 ? "" : " ") << number(grid[i].b.norm());
-  out << "\n        </DataArray>\n      </PointData>\n      <Points>\n";
-  vectors("", [](const GridSample& g) { return g.position; });
-  out << "      </Points>\n      <Verts>\n";
-  out << "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n          ";
-  for (std::size_t i = 0; i < grid.size(); ++i) out << (i == 0 ? "" : " ") << i;
-  out << "\n        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n          ";
-  for (std::size_t i = 0; i < grid.size(); ++i) out << (i == 0 ? "" : " ") << i + 1;
-  out << "\n        </DataArray>\n      </Verts>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
-  out.close();
-  if (!out) throw InputError(file.string(), "", "cannot write the file (disk full?)");
-}
 
 FieldExport export_run_field(const Scene& scene, const std::filesystem::path& run_dir, std::optional<double> time,
                              const FieldGridSpec& spec, const std::filesystem::path& out) {
@@ -93,7 +59,12 @@ FieldExport export_run_field(const Scene& scene, const std::filesystem::path& ru
   const std::string stem = fmt::format("field_{:.3f}", result.time);
   result.vtp = out / (stem + ".vtp");
   result.csv = out / (stem + ".csv");
-  write_field_vtp(result.vtp, grid);
+  std::vector<Eigen::Vector3d> points, field;
+  for (const GridSample& g : grid) {
+    points.push_back(g.position);
+    field.push_back(g.b);
+  }
+  write_point_vectors_vtp(result.vtp, points, field, "B");
   write_field_grid_csv(grid, result.csv.string());
   result.points = grid.size();
   return result;

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <optional>
 
-#include "mcrsim/field/field_grid.hpp"
 #include "mcrsim/scene/scene.hpp"
 
 namespace mcrsim {
@@ -30,8 +29,5 @@ struct FieldExport {
 // a time before the run) are InputErrors naming the file.
 FieldExport export_run_field(const Scene& scene, const std::filesystem::path& run_dir, std::optional<double> time,
                              const FieldGridSpec& grid, const std::filesystem::path& out);
-
-// The field samples as a VTK XML PolyData point set (one vertex per sample; point data "B" (T) and "B_magnitude").
-void write_field_vtp(const std::filesystem::path& file, const std::vector<GridSample>& grid);
 
 }  // namespace mcrsim

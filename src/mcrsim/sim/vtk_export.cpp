@@ -132,6 +132,30 @@ void write_mesh_vtp(const std::filesystem::path& file, const TriangleMesh& mesh)
   close(out, file);
 }
 
+void write_point_vectors_vtp(const std::filesystem::path& file, const std::vector<Eigen::Vector3d>& points,
+                             const std::vector<Eigen::Vector3d>& vectors, const std::string& name) {
+  std::vector<long> connectivity(points.size()), offsets(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    connectivity[i] = static_cast<long>(i);
+    offsets[i] = static_cast<long>(i + 1);
+  }
+  std::ofstream out = open(file);
+  out << kHeader;
+  out << "    <Piece NumberOfPoints=\"" << points.size() << "\" NumberOfVerts=\"" << points.size()
+      << "\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
+  out << "      <PointData Scalars=\"" << name << "_magnitude\" Vectors=\"" << name << "\">\n";
+  write_vectors(out, " Name=\"" + name + "\"", vectors);
+  out << "        <DataArray type=\"Float64\" Name=\"" << name << "_magnitude\" format=\"ascii\">\n          ";
+  for (std::size_t i = 0; i < vectors.size(); ++i) out << (i == 0 ? "" : " ") << number(vectors[i].norm());
+  out << "\n        </DataArray>\n      </PointData>\n      <Points>\n";
+  write_vectors(out, "", points);
+  out << "      </Points>\n      <Verts>\n";
+  write_indices(out, "connectivity", connectivity);
+  write_indices(out, "offsets", offsets);
+  out << "      </Verts>\n    </Piece>\n" << kFooter;
+  close(out, file);
+}
+
 void write_pvd(const std::filesystem::path& file, const std::vector<CollectionEntry>& entries) {
   std::ofstream out = open(file);
   out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"

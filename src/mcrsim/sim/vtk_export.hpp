@@ -32,6 +32,11 @@ void write_shape_vtp(const std::filesystem::path& file, const ShapeFrame& frame)
 // A triangle surface as polygons (no point data).
 void write_mesh_vtp(const std::filesystem::path& file, const TriangleMesh& mesh);
 
+// Points as vertices with one vector per point (name `vectors`) and its magnitude (`vectors`_magnitude), e.g. a
+// field sampled on a grid for ParaView's glyphs.
+void write_point_vectors_vtp(const std::filesystem::path& file, const std::vector<Eigen::Vector3d>& points,
+                             const std::vector<Eigen::Vector3d>& vectors, const std::string& name);
+
 // A ParaView collection: one <DataSet timestep=... file=...> per entry; file names relative to the .pvd.
 struct CollectionEntry {
   double time = 0.0;
