@@ -261,6 +261,7 @@ CoilSystem default_three_coil_system() {
   w.turns = 600;
   w.core_gain = 5.0;
   std::vector<Winding> coils;
+  coils.reserve(3);
   for (int j = 0; j < 3; ++j) coils.push_back(aimed_at_p0(w, tilt, 2.0 * std::numbers::pi * j / 3.0, 0.2));
   return CoilSystem("default three-coil system", std::move(coils), Eigen::Vector3d::Constant(50.0), cube(0.1));
 }
@@ -272,6 +273,7 @@ CoilSystem eight_coil_system() {
   w.turns = 500;
   w.core_gain = 5.0;
   std::vector<Winding> coils;
+  coils.reserve(8);
   for (int ring = 0; ring < 2; ++ring) {
     const double tilt = (ring == 0 ? 35.0 : 80.0) * std::numbers::pi / 180.0;
     for (int j = 0; j < 4; ++j) {
