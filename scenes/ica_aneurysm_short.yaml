@@ -10,6 +10,9 @@ contact: {alarm_distance: 0.5e-3}  # the vessel is 4 mm wide: candidates within 
 instrument:
   preset: ica_short
   insertion: 0.01
+  # A force-limited advancer (N): a push that would take the proximal force above 3 N stalls, and the careful
+  # operator eases off (AutopilotSettings::ease_at). The medium tip's navigation needs up to 2.3 N at the neck.
+  advancer: {max_force: 3.0}
 # The medium tip's navigation replayed with the short tip (the paper's design study); recorded with
 #   mcrsim run ica_aneurysm_medium.yaml --autopilot --autopilot-speed 0.01 --duration 20
 inputs: ica_aneurysm_medium_inputs.csv

@@ -109,6 +109,8 @@ double end_couple_reference_angle(double phi, double field_strength) {
   return bisect([&](double t) { return EI * t / L - mb * std::sin(phi - t); }, 0.0, phi);
 }
 
+// The element is exact for constant strain (its strains are the SE(3) logarithm of the relative node pose), so
+// the arc of a pure end couple is exact at any element count: tip angle and tip position to round-off.
 TEST(Validation, EndCoupleCircularArc) {
   const double L = 0.1;
   for (double phi_deg : {30.0, 90.0, 135.0, 170.0}) {
@@ -116,27 +118,49 @@ TEST(Validation, EndCoupleCircularArc) {
       const double phi = phi_deg * kPi / 180.0;
       const double theta = end_couple_reference_angle(phi, strength);
       const Vector3d exact_tip(L * std::sin(theta) / theta, L * (1 - std::cos(theta)) / theta, 0.0);
-      double previous = 1e9;
       for (int n : {5, 10, 20, 40}) {
         const PlanarResult r = end_couple(n, phi, strength);
         const double angle_error = std::abs(r.tip_angle - theta) / theta;
         const double position_error = (r.tip - exact_tip).norm() / L;
-        RecordProperty(
-            "phi" + std::to_string(int(phi_deg)) + "_B" + std::to_string(strength) + "_n" + std::to_string(n),
-            std::to_string(position_error));
         std::printf("end couple phi %5.1f B %.3f n %2d: theta %.5f angle err %.2e  tip err %.2e L\n", phi_deg, strength,
                     n, theta, angle_error, position_error);
-        EXPECT_LT(angle_error, 1e-6);
-        if (n >= 20) {
-          EXPECT_LT(position_error, 5e-3);
-        }
-        // second-order convergence: halving the element size cuts the error by ~4
-        if (n > 5 && previous > 1e-9) {
-          EXPECT_LT(position_error, previous / 3.0);
-        }
-        previous = position_error;
+        EXPECT_LT(angle_error, 1e-14);  // measured 4e-16
+        EXPECT_LT(position_error, 1e-14);
       }
     }
+  }
+}
+
+// The end couple of the beam comparison (L 50 mm, d 1 mm, E 40 MPa, couple 4e-5 N m: theta = M L / EI =
+// 1.018592 rad), applied by a tip dipole in a field at right angles to the tip's final direction, so that the
+// couple at equilibrium is |m| |B|. The target is a tip error below 1e-6 of L at 5 elements.
+TEST(Validation, EndCoupleOfTheBeamComparisonIsExactAtFiveElements) {
+  const double L = 0.05, d = 1e-3, E = 40e6, couple = 4e-5;
+  SegmentSpec section = test::tube_segment(L, 5, E);
+  section.inner_diameter = 0.0;
+  section.outer_diameter = d;
+  const double EI = E * kPi * std::pow(d, 4) / 64.0;
+  const double theta = couple * L / EI;
+  EXPECT_NEAR(theta, 1.018592, 1e-6);
+  MagnetSpec magnet{0.0, 1e-3, 0.5e-3, 0.0, 1.0};
+  const double field_strength = couple / magnet_moment(magnet);
+  const Vector3d exact_tip(L * std::sin(theta) / theta, L * (1 - std::cos(theta)) / theta, 0.0);
+  for (int n : {5, 10, 40}) {
+    section.elements = n;
+    const Rod rod = discretize({section}, {magnet});
+    ASSERT_EQ(rod.elements.size(), static_cast<std::size_t>(n));
+    BackwardEulerStepper stepper(rod, test::static_settings());
+    UniformField field;
+    RodState state = straight_state(rod, Pose{});
+    const StepLoads loads = test::clamp_at(Pose{});
+    const double phi = theta + kPi / 2;
+    test::solve_static(stepper, state, field, loads, [&](double f) {
+      field.command(f * field_strength * Vector3d(std::cos(phi), std::sin(phi), 0.0), Vector3d::Zero());
+    });
+    const double position_error = (state.position.back() - exact_tip).norm() / L;
+    std::printf("beam comparison end couple, %2d elements: tip error %.2e L\n", n, position_error);
+    EXPECT_LT(position_error, 1e-14);  // measured 0 to 1.6e-16
+    EXPECT_NEAR(planar_angle(state.orientation.back()), theta, 1e-14);
   }
 }
 

@@ -98,7 +98,10 @@ TEST(EmnsRun, CurrentsReproduceTheCommandedFieldAtP0) {
   EXPECT_EQ(s["coils"], 3);
   EXPECT_EQ(s["max_current"].get<double>(), c.max_current);
   EXPECT_EQ(s["saturated_steps"], 0);
-  EXPECT_EQ(s["field_samples_outside_workspace"], 0);
+  // Every state the run keeps is inside the workspace; a few rejected Newton trials during the insertion (5
+  // samples in the first 3 s) reach beyond it, and are counted.
+  EXPECT_EQ(s["steps_outside_workspace"], 0);
+  EXPECT_LT(s["field_samples_outside_workspace"].get<long>(), 20);
   std::printf("planar calibration, default coils: largest current %.2f A, %ld rows\n", c.max_current, c.rows);
 }
 

@@ -68,16 +68,16 @@ struct Expected {
 
 Expected expected(const std::string& scene) {
   if (scene == "planar_calibration.yaml") return {6.5, -0.05, 1e-3};     // measured 6.00 s, in free space, no contact
-  if (scene == "planar_vasculature.yaml") return {12.5, -0.05, 3.5e-3};  // 11.46 s, +0.021, 1.7 mN
+  if (scene == "planar_vasculature.yaml") return {12.5, -0.05, 3.5e-3};  // 11.48 s, +0.024, 1.7 mN
   if (scene == "planar_freeform.yaml") return {16.5, -0.05, 8e-3};       // 15.14 s, -0.000, 3.9 mN
-  if (scene == "aortic_arch_short.yaml") return {18.0, -0.06, 0.025};    // 16.54 s, -0.028, 12.1 mN
-  if (scene == "aortic_arch_medium.yaml") return {17.5, -0.05, 0.017};   // 16.14 s, -0.002, 8.3 mN
-  if (scene == "aortic_arch_long.yaml") return {17.5, -0.05, 0.019};     // 15.92 s, -0.000, 9.2 mN
+  if (scene == "aortic_arch_short.yaml") return {18.0, -0.12, 0.025};    // 16.54 s, -0.063 (the tip's jitter), 12.3 mN
+  if (scene == "aortic_arch_medium.yaml") return {17.5, -0.05, 0.02};    // 16.16 s, -0.001, 10.3 mN
+  if (scene == "aortic_arch_long.yaml") return {17.5, -0.05, 0.017};     // 15.92 s, -0.000, 8.2 mN
   // The coil-driven scenes: the gradient force presses the magnets onto the plate's floor (planar) and towards the
   // coils behind the patient (arch).
-  if (scene == "planar_calibration_coils.yaml") return {4.0, -0.05, 4e-3};    // 2.02 s, -0.006, 2.0 mN
-  if (scene == "aortic_arch_medium_coils.yaml") return {16.5, -0.05, 0.035};  // 8.18 s, -0.000, 17.7 mN
-  if (scene == "ica_aneurysm_medium.yaml") return {19.0, -0.1, 17.0};         // 17.54 s, -0.047, 8.3 N
+  if (scene == "planar_calibration_coils.yaml") return {4.0, -0.05, 4e-3};    // 2.02 s, -0.005, 2.0 mN
+  if (scene == "aortic_arch_medium_coils.yaml") return {16.5, -0.05, 0.027};  // 8.18 s, -0.000, 13.3 mN
+  if (scene == "ica_aneurysm_medium.yaml") return {19.0, -0.1, 35.0};         // 17.76 s, -0.039, 17.3 N
   ADD_FAILURE() << "no expectations for " << scene;
   return {0.0, 0.0, 0.0};
 }

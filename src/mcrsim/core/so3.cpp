@@ -32,6 +32,16 @@ LogJacobianCoefficients log_jacobian_coefficients_closed_form(double theta) {
   return {c, dc / theta};
 }
 
+double log_jacobian_third_closed_form(double theta) {
+  const double t2 = theta * theta;
+  const double cot_half = 1.0 / std::tan(0.5 * theta);
+  const double sin_half = std::sin(0.5 * theta);
+  const double csc2 = 1.0 / (sin_half * sin_half);
+  const double dc = -2.0 / (t2 * theta) + cot_half / (2.0 * t2) + csc2 / (4.0 * theta);
+  const double ddc = 6.0 / (t2 * t2) - cot_half / (t2 * theta) - csc2 / (2.0 * t2) - csc2 * cot_half / (4.0 * theta);
+  return ddc / t2 - dc / (t2 * theta);
+}
+
 Matrix3d right_jacobian_inverse(const Vector3d& psi) {
   const Matrix3d h = hat(psi);
   return Matrix3d::Identity() + 0.5 * h + log_jacobian_coefficients(psi.norm()).c * h * h;

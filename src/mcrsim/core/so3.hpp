@@ -40,6 +40,21 @@ inline LogJacobianCoefficients log_jacobian_coefficients(double theta) {
   return log_jacobian_coefficients_closed_form(theta);
 }
 
+// The next coefficient, (d(dc/dtheta / theta)/dtheta) / theta: the third derivatives of the logarithm that the
+// exact tangent of the constant-strain rod element needs. Below 0.5 rad (t2 = theta^2 < 0.25), where the closed
+// form cancels, its series: sum 2j (2j - 2) a_j theta^(2j - 4) over the series c = sum a_j theta^(2j) (Bernoulli
+// numbers), the first omitted term below 2e-14 of the sum at 0.5 rad.
+inline double log_jacobian_third_series(double t2) {
+  constexpr double k0 = 1.0 / 3780.0, k1 = 1.0 / 50400.0, k2 = 1.0 / 997920.0, k3 = 691.0 / 16345929600.0;
+  constexpr double k4 = 1.0 / 622702080.0, k5 = 3617.0 / 63515612160000.0, k6 = 43867.0 / 22808456326656000.0;
+  return k0 + t2 * (k1 + t2 * (k2 + t2 * (k3 + t2 * (k4 + t2 * (k5 + t2 * k6)))));
+}
+double log_jacobian_third_closed_form(double theta);
+inline double log_jacobian_third(double theta) {
+  if (theta * theta < 0.25) return log_jacobian_third_series(theta * theta);
+  return log_jacobian_third_closed_form(theta);
+}
+
 // d log(exp(psi) exp(delta)) / d delta at delta = 0.
 Matrix3d right_jacobian_inverse(const Vector3d& psi);
 // d log(exp(delta) exp(psi)) / d delta at delta = 0.

@@ -25,12 +25,22 @@ MCRSIM_ALWAYS_INLINE void put(const ElementBlocks& out, const lanes::M3 (&aa)[4]
   }
 }
 
+// The part of d/dpsi [J^{-1}(psi) y] that is even in psi (the same for J_r and J_l), psi_y = psi . y:
+//   c ((psi.y) I + psi y^T - 2 y psi^T) + (dc/theta) hat(psi)^2 y psi^T.
+MCRSIM_ALWAYS_INLINE lanes::M3 even(const lanes::Lanes4& psi, double psi2, const so3::LogJacobianCoefficients& coef,
+                                    const lanes::Lanes4& y, double psi_y) {
+  using namespace lanes;
+  return coef.c * (identity(psi_y) + outer(psi, y) - outer(2.0 * y, psi)) +
+         outer(coef.dc_over_theta * (psi_y * psi - psi2 * y), psi);
+}
+
 }  // namespace
 
 using Eigen::Vector3d;
 
 // Flattened: relative_rotation() is inlined into one body. The arithmetic is in four-lane 3-vectors and 3x3 blocks
-// (lanes.hpp): one register per vector or column.
+// (lanes.hpp): one register per vector or column. The formulas are those of the plain twin
+// (cosserat_element_reference.cpp), which derives them; the blocks are its 12x12 products written out.
 MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quaternion<double>& qa, const Vector3d& xb,
                                           const Eigen::Quaternion<double>& qb, const ElementProperties& element,
                                           Vector6d& ga, Vector6d& gb, const ElementBlocks* full,
@@ -39,91 +49,111 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
   const double L = element.rest_length;
   const double inv_L = 1.0 / L;
   const M3 Ra = rotation(qa);
-  const M3 Rb = rotation(qb);
+  const M3 RaT = transpose(Ra);
 
-  // 1. Curvature and twist from the relative rotation.
+  // 1. The relative pose and its logarithm: psi = L kappa, v = J_l^{-1}(psi) p = L (gamma + e1).
   const RelativeRotation relative = relative_rotation(qa, qb);
   const so3::LogJacobianCoefficients& coef = relative.coef;
   const Lanes4 psi = load3(relative.psi);
+  const Lanes4 p = RaT * (load3(xb) - load3(xa));
+  const Lanes4 psi_x_p = cross(psi, p);
+  const Lanes4 v = p - 0.5 * psi_x_p + coef.c * cross(psi, psi_x_p);
+  const Lanes4 gamma = inv_L * v - Lanes4{1.0, 0.0, 0.0, 0.0};
   const Lanes4 Kl = load3(element.bend_twist_stiffness) * inv_L;  // diagonal of K / L
-  const Lanes4 moment = Kl * psi;                                 // K kappa
-  const Lanes4 psi_x_m = cross(psi, moment);
-  const Lanes4 w = cross(psi, psi_x_m);
-  // J_r^{-T} m and J_l^{-T} m: the moment pulled back onto each node's rotation increment.
-  const Lanes4 Fr = moment - 0.5 * psi_x_m + coef.c * w;
-  const Lanes4 Fl = moment + 0.5 * psi_x_m + coef.c * w;
-  const double psi_m = dot(psi, moment);
-  double energy = 0.5 * psi_m;
+  const Lanes4 Cl = load3(element.stretch_shear_stiffness) * inv_L;
+  const Lanes4 m = Kl * psi;        // K kappa
+  const Lanes4 n = L * Cl * gamma;  // C gamma
+  double energy = 0.5 * dot(psi, m) + 0.5 * L * dot(gamma, n);
 
-  // 2. Stretch and shear in the mean of the two node frames.
-  const Lanes4 d = load3(xb) - load3(xa);
-  const Lanes4 wa = (transpose(Ra) * d) * inv_L;
-  const Lanes4 wb = (transpose(Rb) * d) * inv_L;
-  const Lanes4 gamma = 0.5 * (wa + wb) - Lanes4{1.0, 0.0, 0.0, 0.0};
-  const Lanes4 C = load3(element.stretch_shear_stiffness);
-  const Lanes4 n = C * gamma;
-  const M3 P = 0.5 * (Ra + Rb);
-  energy += 0.5 * L * dot(gamma, n);
-  const Lanes4 Pn = P * n;
-  add_halves(ga, -Pn, -(Fl + 0.5 * L * cross(wa, n)));
-  add_halves(gb, Pn, Fr - 0.5 * L * cross(wb, n));
+  // 2. Gradient: f = J_r^{-1} n, mu = m + M^T n with M^T n = -p x n / 2 + c grad q + (dc/theta) q psi,
+  //    q = (psi.p)(psi.n) - theta^2 (p.n) (reference: phi = n^T J_l^{-1}(psi) p).
+  const Lanes4 psi_x_n = cross(psi, n);
+  const Lanes4 f = n + 0.5 * psi_x_n + coef.c * cross(psi, psi_x_n);
+  const double psi2 = dot(psi, psi);
+  const double psi_p = dot(psi, p);
+  const double psi_n = dot(psi, n);
+  const double pn = dot(p, n);
+  const double q = psi_p * psi_n - psi2 * pn;
+  const Lanes4 grad_q = psi_n * p + psi_p * n - (2.0 * pn) * psi;
+  const Lanes4 mu = m - 0.5 * cross(p, n) + coef.c * grad_q + (coef.dc_over_theta * q) * psi;
+  const Lanes4 psi_x_mu = cross(psi, mu);
+  const Lanes4 psi_psi_mu = cross(psi, psi_x_mu);
+  const Lanes4 Jr_mu = mu + 0.5 * psi_x_mu + coef.c * psi_psi_mu;
+  const Lanes4 Jl_mu = mu - 0.5 * psi_x_mu + coef.c * psi_psi_mu;
+  const Lanes4 Ra_f = Ra * f;
+  add_halves(ga, -Ra_f, -cross(p, f) - Jr_mu);
+  add_halves(gb, Ra_f, Jl_mu);
   if (!full && !material) return energy;
 
-  // 3. Tangent of the bending part: D = d(J^{-T} K psi / L)/d psi, then the chain rule through
-  //    d psi / d delta_b = J_r^{-1}, d psi / d delta_a = -J_l^{-1}. Note J_r^{-T} = J_l^{-1}.
-  const double psi2 = dot(psi, psi);
+  // 3. Strain Jacobian blocks: d psi = [0, -J_l^{-1}, 0, J_r^{-1}], d v = [-A, E, A, F] with A = J_l^{-1} R_a^T,
+  //    E = J_l^{-1} hat(p) - M J_l^{-1}, F = M J_r^{-1}, M = hat(p)/2 + even(p).
   const M3 h = hat(psi);
   const M3 h2 = outer(psi, psi) - identity(psi2);  // hat(psi)^2
   const M3 Jr_inv = identity(1.0) + 0.5 * h + coef.c * h2;
   const M3 Jl_inv = identity(1.0) - 0.5 * h + coef.c * h2;
-
-  // 4. Tangent of the stretch-shear part: material part L B^T C B (the same in both tangents), with
-  // d gamma / d(x_a, delta_a, x_b, delta_b) = [-P^T/L, hat(wa)/2, P^T/L, hat(wb)/2] and hat(w)^T = -hat(w).
-  const M3 P_L = inv_L * P;                   // (dgamma/dx_b)^T
-  const M3 CP = scale_rows(C, transpose(P));  // L C dgamma/dx_b
-  const M3 Ba = hat(0.5 * wa);
-  const M3 Bb = hat(0.5 * wb);
-  const M3 CBa = L * scale_rows(C, Ba);  // L C dgamma/ddelta_a
-  const M3 CBb = L * scale_rows(C, Bb);
-  const M3 xx = P_L * CP;
-  const M3 x_a = P_L * CBa;  // (dgamma/dx_b)^T L C (dgamma/ddelta_a)
-  const M3 x_b = P_L * CBb;
-  const M3 aa = -(Ba * CBa);
-  const M3 ab = -(Ba * CBb);
-  const M3 bb = -(Bb * CBb);
-  const M3 x_aT = transpose(x_a);
-  const M3 x_bT = transpose(x_b);
-  const M3 abT = transpose(ab);
+  const M3 ph = hat(p);
+  const M3 M = 0.5 * ph + even(psi, psi2, coef, p, psi_p);
+  const M3 A = Jl_inv * RaT;
+  const M3 E = Jl_inv * ph - M * Jl_inv;
+  const M3 F = M * Jr_inv;
+  const M3 CA = scale_rows(Cl, A);
+  const M3 CE = scale_rows(Cl, E);
+  const M3 CF = scale_rows(Cl, F);
+  const M3 AT = transpose(A);
+  const M3 ET = transpose(E);
+  const M3 FT = transpose(F);
+  const M3 xx = AT * CA;
+  const M3 xe = AT * CE;
+  const M3 xf = AT * CF;
+  const M3 xeT = transpose(xe);
+  const M3 xfT = transpose(xf);
+  const M3 ee = ET * CE;
+  const M3 ef = ET * CF;
+  const M3 efT = transpose(ef);
+  const M3 ff = FT * CF;
+  // Bending, material part: J^{-T} (K/L) J^{-1}, with J_l^{-T} = J_r^{-1} and J_r^{-T} = J_l^{-1}.
+  const M3 KJl = scale_rows(Kl, Jl_inv);
+  const M3 KJr = scale_rows(Kl, Jr_inv);
+  const M3 k_aa = Jr_inv * KJl;
+  const M3 k_ab = -(Jr_inv * KJr);
+  const M3 k_ba = -(Jl_inv * KJl);
+  const M3 k_bb = Jl_inv * KJr;
 
   if (material) {
-    // Material part of the bending tangent: the moment's change through psi only, J^{-T} (K/L) J^{-1}.
-    const M3 Dr = scale_columns(Jl_inv, Kl);  // J_r^{-T} K/L
-    const M3 Dl = scale_columns(Jr_inv, Kl);  // J_l^{-T} K/L
-    put(*material, {xx, -x_a, -x_aT, Dl * Jl_inv + aa}, {-xx, -x_b, x_aT, ab - Dl * Jr_inv},
-        {-xx, x_a, -x_bT, abT - Dr * Jl_inv}, {xx, x_b, x_bT, Dr * Jr_inv + bb});
+    put(*material, {xx, -xe, -xeT, k_aa + ee}, {-xx, -xf, xeT, k_ab + ef}, {-xx, xe, -xfT, k_ba + efT},
+        {xx, xf, xfT, k_bb + ff});
   }
   if (!full) return energy;
 
-  // Exact bending tangent (material plus geometric).
-  const M3 KlM = diagonal(Kl);
-  const M3 dw = outer(psi, 2.0 * moment) + identity(psi_m) - psi2 * KlM - 2.0 * outer(moment, psi);
-  const M3 common = KlM + outer(coef.dc_over_theta * w, psi) + coef.c * dw;
-  const M3 d_cross = scale_columns(h, Kl) - hat(moment);  // d(psi x m)/d psi
-  const M3 Dr = common - 0.5 * d_cross;
-  const M3 Dl = common + 0.5 * d_cross;
-
-  // Geometric part of the stretch-shear tangent at fixed n.
+  // 4. Geometric stiffness at fixed m and n (the reference's G_xa, G_delta_a, G_delta_b written per block).
   const M3 nh = hat(n);
-  const M3 Ra_nh = 0.5 * (Ra * nh);
-  const M3 Rb_nh = 0.5 * (Rb * nh);
-  const M3 nh_Ra = transpose(Ra_nh);  // (R nh)^T = -nh R^T: the sign is folded in below
-  const M3 nh_Rb = transpose(Rb_nh);
-  // hat(n) hat(w) = w n^T - (n . w) I
-  const M3 nh_wa = outer(wa, n) - identity(dot(n, wa));
-  const M3 nh_wb = outer(wb, n) - identity(dot(n, wb));
-  put(*full, {xx, Ra_nh - x_a, nh_Ra - x_aT, Dl * Jl_inv + aa + (0.5 * L) * nh_wa},
-      {-xx, Rb_nh - x_b, x_aT - nh_Ra, ab - Dl * Jr_inv}, {-xx, x_a - Ra_nh, nh_Rb - x_bT, abT - Dr * Jl_inv},
-      {xx, x_b - Rb_nh, x_bT - nh_Rb, Dr * Jr_inv + bb + (0.5 * L) * nh_wb});
+  const M3 fh = hat(f);
+  const M3 muh = hat(mu);
+  const M3 Fn = -0.5 * nh + even(psi, psi2, coef, n, psi_n);  // d(J_r^{-1} n)/d psi
+  const M3 even_mu = even(psi, psi2, coef, mu, dot(psi, mu));
+  const M3 Fmu = even_mu - 0.5 * muh;  // d(J_r^{-1} mu)/d psi
+  const M3 Gmu = even_mu + 0.5 * muh;  // d(J_l^{-1} mu)/d psi
+  const double k =
+      psi2 < 0.25 ? so3::log_jacobian_third_series(psi2) : so3::log_jacobian_third_closed_form(std::sqrt(psi2));
+  const M3 H = coef.c * (outer(p, n) + outer(n, p) - identity(2.0 * pn)) +
+               coef.dc_over_theta * (outer(grad_q, psi) + outer(psi, grad_q)) + identity(q * coef.dc_over_theta) +
+               outer((q * k) * psi, psi);
+  const M3 FnT = transpose(Fn);
+  const M3 Ra_Fn = Ra * Fn;
+  const M3 W = Ra_Fn * Jl_inv + Ra * fh;   // (x_a, delta_a)
+  const M3 V = -(Ra_Fn * Jr_inv);          // (x_a, delta_b)
+  const M3 S = (Jr_inv * FnT - fh) * RaT;  // (delta_a, x_a)
+  const M3 U = Jl_inv * (FnT * RaT);       // (delta_b, x_b)
+  const M3 Q = ph * Fn + Fmu;
+  const M3 FnT_ph = FnT * ph;
+  const M3 H_Jl = H * Jl_inv;
+  const M3 H_Jr = H * Jr_inv;
+  const M3 g_aa = fh * ph + Q * Jl_inv + Jr_inv * (H_Jl - FnT_ph);
+  const M3 g_ab = -(Q * Jr_inv + Jr_inv * H_Jr);
+  const M3 g_ba = Jl_inv * (FnT_ph - H_Jl) - Gmu * Jl_inv;
+  const M3 g_bb = Gmu * Jr_inv + Jl_inv * H_Jr;
+  put(*full, {xx, W - xe, S - xeT, k_aa + ee + g_aa}, {-xx, V - xf, xeT - S, k_ab + ef + g_ab},
+      {-xx, xe - W, -xfT - U, k_ba + efT + g_ba}, {xx, xf - V, xfT + U, k_bb + ff + g_bb});
   return energy;
 }
 

@@ -1,8 +1,8 @@
 #pragma once
-// Elastic energy of one rod element between nodes a and b (Simo-Reissner / Cosserat rod).
-//   curvature-twist  kappa = log(R_a^T R_b) / L           (exact for constant curvature: no locking, and the
-//                                                          tip angle of a pure end couple is exact)
-//   stretch-shear    gamma = (R_a^T + R_b^T)(x_b - x_a) / (2 L) - e1
+// Elastic energy of one rod element between nodes a and b (Simo-Reissner / Cosserat rod), exact for constant
+// strain: L [kappa; gamma + e1] = log_SE(3)(H_a^{-1} H_b), the logarithm of the relative pose of the nodes.
+//   curvature-twist  kappa = psi / L,  psi = log(R_a^T R_b)
+//   stretch-shear    gamma = J_l^{-1}(psi) R_a^T (x_b - x_a) / L - e1  (a pure couple's arc is exact at any length)
 //   energy           U = L/2 (kappa^T K kappa + gamma^T C gamma),  K = diag(GJ, EI, EI), C = diag(EA, kGA, kGA)
 // The gradient and the exact tangent are with respect to world position increments and body-frame rotation
 // increments, R <- R exp(hat(delta)); node order in the 12-vectors is [x_a, delta_a, x_b, delta_b].
