@@ -1,6 +1,7 @@
 #include "mcrsim/soak/random_vessel.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -55,8 +56,9 @@ RandomVessel ica_like(Random& random) {
   RandomVessel v;
   const double r0 = random.uniform(2.0, 2.5) * mm, r1 = random.uniform(1.75, 2.0) * mm;
   const int count = 8 + random.below(5);
-  const anatomy::Centerline ica(
-      "ICA", tortuous_path(random, count, 7 * mm, 10 * mm, 50.0 * std::numbers::pi / 180.0, r0, r1), kSpacing);
+  const std::vector<anatomy::ControlPoint> control =
+      tortuous_path(random, count, 7 * mm, 10 * mm, 50.0 * std::numbers::pi / 180.0, r0, r1);
+  const anatomy::Centerline ica("ICA", control, kSpacing);
   std::vector<anatomy::ImplicitPtr> parts{anatomy::tube(ica)};
   std::ostringstream d;
   d << "ICA-like, diameter " << 2e3 * r0 << " -> " << 2e3 * r1 << " mm, " << 1e3 * ica.length() << " mm long";
@@ -74,7 +76,11 @@ RandomVessel ica_like(Random& random) {
   v.anatomy.centerlines = {ica};
   v.anatomy.entry = entry_on(ica, 5 * mm);
   v.preset = std::string("ica_") + size_name(random.below(3));
-  v.insertion = random.uniform(0.005, 0.02);
+  // The straight instrument starts inside the straight entry: it ends at the third control point, and the
+  // spline may start to turn a little before it (a 50 deg turn after a 7 mm entry would put a 20 mm insertion's
+  // tip through the wall).
+  const double straight = control[2].position.z() - 5 * mm - 3 * mm;
+  v.insertion = std::min(random.uniform(0.005, 0.02), straight);
   v.alarm_distance = 0.5e-3;
   v.description = d.str();
   return v;
