@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "contact_scenes.hpp"
 #include "mcrsim/contact/mesh_io.hpp"
@@ -208,6 +210,39 @@ environment:
   EXPECT_GT(run.inserted_length(), 0.06);
   // the tip followed the bend
   EXPECT_GT(run.state().position.back().y(), 0.01);
+}
+
+// A magnet tip retracted to the entry port while the field turns into the floor (a soak episode's inputs, seed
+// 11): the segment through the port (one node prescribed outside, the tip inside) tilts until its tip sags behind
+// the port's plane, yet what is inside is still probed, so the tip stays on the floor. Before, the candidates
+// were cut at the port's plane and the tip went 1.9 radii behind the floor.
+TEST(ContactPhysics, ASegmentTiltedThroughTheEntryPortKeepsItsTipOnTheFloor) {
+  const Scene scene = load_scene(std::filesystem::path(MCRSIM_SOURCE_DIR) / "scenes" / "planar_vasculature.yaml");
+  const auto inputs_path = test::temp_file("port_tilt_inputs.csv");
+  std::ofstream(inputs_path) << "t,bx,by,bz,insertion_speed\n"
+                                "0,-0.0040194750415476523,-0.0023365288877204553,0.005265047165055845,"
+                                "-0.015261341903918649\n"
+                                "0.86763825421265117,-0.00077981470197032842,0.006200743976712041,"
+                                "-0.022828881483114363,-0.015277636987120532\n"
+                                "1.8408998862244146,-0.0002412155352168039,0.00027254879019001,"
+                                "0.00018938835713839251,0\n";
+  Simulation run(scene, InputSchedule::load(inputs_path));
+  const double floor_z = -2e-3, radius = 0.5e-3;
+  const double port_x = run.scene().instrument.base.position.x();
+  double lowest = 1.0;
+  double tilted = 0.0;  // how far behind the port's plane the tip came while inside
+  for (int k = 0; k < 100; ++k) {
+    run.step();
+    const Vector3d tip = run.state().position.back();
+    lowest = std::min(lowest, (tip.z() - radius - floor_z) / radius);
+    if (run.inserted_length() > 0.0) tilted = std::max(tilted, port_x - tip.x());
+  }
+  std::printf(
+      "tip retracted through the port under a downward field: lowest surface gap %.3f radii, tip %.3f mm "
+      "behind the port's plane while inside\n",
+      lowest, 1e3 * tilted);
+  EXPECT_GT(tilted, 0.0);  // the case this test is about
+  EXPECT_GT(lowest, -0.05);
 }
 
 }  // namespace

@@ -95,6 +95,7 @@ void RodContactSolver::detect(const Rod& rod, const RodState& state, bool first_
     near_wall_.assign(static_cast<std::size_t>(n), 0);
   }
   const double settled = 0.5 * (settings_.alarm_distance + settings_.distance);
+  probe_positions_ = state.position;
   segments_.clear();
   probed_.clear();
   for (int e = 0; e + 1 < n; ++e) {
@@ -118,13 +119,21 @@ void RodContactSolver::detect(const Rod& rod, const RodState& state, bool first_
 }
 
 // 2. Per segment the closest candidate of each distinct wall direction (a channel's floor and ceiling are two), and on
-// a segment from a prescribed node only candidates beyond the entry port.
+// a segment from a prescribed node only candidates beyond the entry port, measured along the segment: the field may
+// tilt the segment through the port so far that its free end sags behind the port's plane while it is inside.
 std::vector<const ContactCandidate*> RodContactSolver::select(const Rod& rod, const RodState& start) const {
   std::vector<const ContactCandidate*> sorted;
   for (const ContactCandidate& c : candidates_) {
     const bool fixed_a = prescribed_[static_cast<std::size_t>(c.segment)];
     const bool fixed_b = prescribed_[static_cast<std::size_t>(c.segment + 1)];
-    if ((fixed_a || fixed_b) && (c.axis_point - settings_.port).dot(settings_.port_axis) < 0.0) continue;
+    if (fixed_a || fixed_b) {
+      const auto a = static_cast<std::size_t>(c.segment);
+      const Vector3d& fixed = probe_positions_[fixed_a ? a : a + 1];
+      const double length = (probe_positions_[a + 1] - probe_positions_[a]).norm();
+      const double behind = (settings_.port - fixed).dot(settings_.port_axis);  // the fixed node behind the port
+      const double from_fixed = fixed_a ? c.parameter : 1.0 - c.parameter;
+      if (from_fixed * length < behind) continue;
+    }
     // An axis point behind a wall is inside a solid, and behind every face of it within reach: the post's side it
     // just crossed, but also the post's top and bottom caps a channel height away (one of them coincident with the
     // lid, facing the other way). A face counts as penetrated only if the same material point was in front of its

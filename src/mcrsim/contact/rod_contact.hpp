@@ -103,6 +103,7 @@ class RodContactSolver {
   std::vector<ContactCandidate> candidates_;
   std::vector<int> probed_;                       // segment of each entry of segments_
   std::vector<Eigen::Vector3d> first_positions_;  // node positions at the step's first pass
+  std::vector<Eigen::Vector3d> probe_positions_;  // node positions of the latest detection
   std::vector<char> near_wall_;                   // per segment: candidates in the step's first pass
   // One contact of the step's problem: how it sees the rod, and its gap and slide at the free motion.
   struct Constraint {
