@@ -45,7 +45,15 @@ void BM_RodStep(benchmark::State& state) {
   state.counters["node_steps_per_second"] =
       benchmark::Counter(static_cast<double>(rod.nodes()), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_RodStep)->Arg(10)->Arg(25)->Arg(50)->Arg(100)->Arg(200)->Arg(400)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RodStep)
+    ->Arg(10)
+    ->Arg(25)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(200)
+    ->Arg(400)
+    ->Arg(1000)
+    ->Unit(benchmark::kMicrosecond);
 
 // A bent, twisted, stretched element of the bench instrument's distal segment.
 void BM_Element(benchmark::State& state) {

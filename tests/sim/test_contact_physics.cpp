@@ -6,6 +6,8 @@
 #include <fstream>
 
 #include "contact_scenes.hpp"
+#include "mcrsim/contact/collision_mesh.hpp"
+#include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/contact/mesh_io.hpp"
 #include "mcrsim/contact/rod_contact.hpp"
 #include "mcrsim/field/uniform_field.hpp"
@@ -243,6 +245,40 @@ TEST(ContactPhysics, ASegmentTiltedThroughTheEntryPortKeepsItsTipOnTheFloor) {
       lowest, 1e3 * tilted);
   EXPECT_GT(tilted, 0.0);  // the case this test is about
   EXPECT_GT(lowest, -0.05);
+}
+
+// Withdrawn to the port and pushed in again while the field points up (another soak episode, seed 11): the tip
+// node, a few micrometres in, swings about the prescribed node a segment behind. The segment's point at the port
+// is kept within the entry's lumen, so the tip stays inside the phantom. Before, it swung out through the entry
+// and up behind the phantom's end, 5.8 radii outside the mesh.
+TEST(ContactPhysics, TheSegmentThroughTheEntryStaysInTheEntrysLumen) {
+  const Scene scene = load_scene(std::filesystem::path(MCRSIM_SOURCE_DIR) / "scenes" / "planar_vasculature.yaml");
+  const auto inputs_path = test::temp_file("entry_lumen_inputs.csv");
+  std::ofstream(inputs_path) << "t,bx,by,bz,insertion_speed\n"
+                                "0,-0.0074231175709601723,0.0030079166882395875,0.0011093606978007523,"
+                                "-0.012702592758145406\n"
+                                "0.66846888044511155,-0.0016189827482601124,-0.0017582852234135518,"
+                                "-0.012221724035091728,-0.0096039749681242487\n"
+                                "1.2789711558534538,0.011961265864959082,-0.0051320520966705039,0.01388679711749979,"
+                                "-0.017207816344213329\n"
+                                "2.2298558429204265,-0.0055149551874501303,0.011490682245338488,0.016752424969513114,"
+                                "0.011426739617577487\n";
+  Simulation run(scene, InputSchedule::load(inputs_path));
+  const CollisionMesh mesh(anatomy::generate(scene.anatomy).mesh);
+  const double radius = 0.5e-3;
+  double worst = 1.0;
+  bool withdrawn = false;
+  for (int k = 0; k < 100; ++k) {
+    run.step();
+    withdrawn = withdrawn || run.inserted_length() == 0.0;
+    if (run.inserted_length() == 0.0) continue;
+    const ClosestPoint c = mesh.closest_point(run.state().position.back());
+    if (c.found) worst = std::min(worst, c.signed_distance / radius);
+  }
+  std::printf("withdrawn and pushed in under an upward field: the tip's axis at least %.3f radii inside the mesh\n",
+              worst);
+  EXPECT_TRUE(withdrawn);
+  EXPECT_GT(worst, -0.05);
 }
 
 }  // namespace

@@ -69,7 +69,7 @@ struct Expected {
 Expected expected(const std::string& scene) {
   if (scene == "planar_calibration.yaml") return {6.5, -0.05, 1e-3};     // measured 6.00 s, in free space, no contact
   if (scene == "planar_vasculature.yaml") return {12.5, -0.05, 3.5e-3};  // 11.48 s, +0.024, 1.7 mN
-  if (scene == "planar_freeform.yaml") return {16.5, -0.05, 8e-3};       // 15.14 s, -0.000, 3.9 mN
+  if (scene == "planar_freeform.yaml") return {16.5, -0.05, 0.01};       // 15.14 s, -0.000, 4.9 mN
   if (scene == "aortic_arch_short.yaml") return {18.0, -0.12, 0.025};    // 16.54 s, -0.063 (the tip's jitter), 12.3 mN
   if (scene == "aortic_arch_medium.yaml") return {17.5, -0.05, 0.02};    // 16.16 s, -0.001, 10.3 mN
   if (scene == "aortic_arch_long.yaml") return {17.5, -0.05, 0.017};     // 15.92 s, -0.000, 8.2 mN

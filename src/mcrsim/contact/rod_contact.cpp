@@ -21,7 +21,13 @@ constexpr double kRegularisation = 1e-6;       // each contact's added complianc
 }  // namespace
 
 RodContactSolver::RodContactSolver(CollisionMesh mesh, RodContactSettings settings)
-    : mesh_(std::move(mesh)), settings_(settings) {}
+    : mesh_(std::move(mesh)), settings_(settings) {
+  if (settings_.sheath_radius < 0.0) {
+    const ClosestPoint c =
+        settings_.port_axis.squaredNorm() > 0.0 ? mesh_.closest_point(settings_.port) : ClosestPoint{};
+    settings_.sheath_radius = c.found && c.signed_distance > 0.0 ? c.signed_distance : 0.0;
+  }
+}
 
 Eigen::VectorXd RodContactSolver::warm_start(const Rod& rod, const RodState& state,
                                              const std::vector<Constraint>& constraints,
@@ -116,6 +122,40 @@ void RodContactSolver::detect(const Rod& rod, const RodState& state, bool first_
     c.segment = probed_[static_cast<std::size_t>(c.segment)];
     if (first_pass) near_wall_[static_cast<std::size_t>(c.segment)] = 1;
   }
+  add_sheath_candidate(rod, state);
+}
+
+// The segment through the port (its first node prescribed outside, its second inside) passes through the entry's
+// cross-section: its point at the port's distance from the prescribed node, along the segment, stays within
+// sheath_radius of the axis. A candidate only once the free motion has taken that point beyond it (a segment that
+// the field swings about its prescribed node, its tip out through the entry), so that runs which never do that
+// are unchanged.
+void RodContactSolver::add_sheath_candidate(const Rod& rod, const RodState& state) {
+  if (settings_.sheath_radius <= 0.0 || settings_.port_axis.squaredNorm() == 0.0) return;
+  for (int e = 0; e + 1 < rod.nodes(); ++e) {
+    const auto a = static_cast<std::size_t>(e);
+    if (!prescribed_[a] || prescribed_[a + 1]) continue;
+    const Vector3d chord = state.position[a + 1] - state.position[a];
+    const double length = chord.norm();
+    const double behind = (settings_.port - state.position[a]).dot(settings_.port_axis);
+    if (length <= 0.0 || behind <= 0.0 || behind >= length) return;
+    ContactCandidate c;
+    c.segment = e;
+    c.parameter = behind / length;
+    c.axis_point = state.position[a] + c.parameter * chord;
+    const Vector3d from_axis =
+        c.axis_point - settings_.port - (c.axis_point - settings_.port).dot(settings_.port_axis) * settings_.port_axis;
+    const double offset = from_axis.norm();
+    const double radius = rod.elements[a].outer_radius;
+    c.gap = settings_.sheath_radius - offset - radius;
+    if (offset < 1e-12 || c.gap >= 0.0) return;
+    c.normal = -from_axis / offset;
+    c.wall_point = c.axis_point - (settings_.sheath_radius - offset) * c.normal;
+    c.triangle = kSheath;
+    candidates_.push_back(c);
+    if (near_wall_.size() > a) near_wall_[a] = 1;
+    return;
+  }
 }
 
 // 2. Per segment the closest candidate of each distinct wall direction (a channel's floor and ceiling are two), and on
@@ -126,7 +166,7 @@ std::vector<const ContactCandidate*> RodContactSolver::select(const Rod& rod, co
   for (const ContactCandidate& c : candidates_) {
     const bool fixed_a = prescribed_[static_cast<std::size_t>(c.segment)];
     const bool fixed_b = prescribed_[static_cast<std::size_t>(c.segment + 1)];
-    if (fixed_a || fixed_b) {
+    if ((fixed_a || fixed_b) && c.triangle != kSheath) {
       const auto a = static_cast<std::size_t>(c.segment);
       const Vector3d& fixed = probe_positions_[fixed_a ? a : a + 1];
       const double length = (probe_positions_[a + 1] - probe_positions_[a]).norm();

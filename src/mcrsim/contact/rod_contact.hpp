@@ -35,6 +35,12 @@ struct RodContactSettings {
   // still on the insertion line outside, passing through the port in the wall) are left out.
   Eigen::Vector3d port = Eigen::Vector3d::Zero();
   Eigen::Vector3d port_axis = Eigen::Vector3d::Zero();  // insertion direction; zero: no port
+  // The entry's lumen: the segment through the port passes through the port's cross-section, within this radius
+  // of the insertion axis (m; zero: unchecked; negative: the distance from the port to the nearest wall), so that
+  // a nearly withdrawn instrument cannot swing its tip out through the entry. When the free motion takes the
+  // segment's port point outside it, a contact there brings it back (wall point on the circle, normal towards the
+  // axis).
+  double sheath_radius = 0.0;
 };
 
 struct RodContact {
@@ -104,6 +110,7 @@ class RodContactSolver {
   std::vector<int> probed_;                       // segment of each entry of segments_
   std::vector<Eigen::Vector3d> first_positions_;  // node positions at the step's first pass
   std::vector<Eigen::Vector3d> probe_positions_;  // node positions of the latest detection
+  static constexpr int kSheath = -2;              // ContactCandidate::triangle of the entry lumen's contact
   std::vector<char> near_wall_;                   // per segment: candidates in the step's first pass
   // One contact of the step's problem: how it sees the rod, and its gap and slide at the free motion.
   struct Constraint {
@@ -121,6 +128,7 @@ class RodContactSolver {
   };
   // The steps of correct(), in order (see the top of this file).
   void detect(const Rod& rod, const RodState& state, bool first_pass);
+  void add_sheath_candidate(const Rod& rod, const RodState& state);
   std::vector<const ContactCandidate*> select(const Rod& rod, const RodState& start) const;
   std::vector<Constraint> constrain(const Rod& rod, const RodState& start, const RodState& state,
                                     const std::vector<const ContactCandidate*>& kept) const;

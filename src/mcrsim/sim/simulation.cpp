@@ -46,6 +46,7 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
   if (scene.instrument.insertion) {
     settings.port = scene.instrument.base.position;
     settings.port_axis = scene.instrument.base.orientation * Eigen::Vector3d::UnitX();
+    settings.sheath_radius = -1.0;  // the entry's lumen: the distance from the port to the nearest wall
   }
   // The meshes are checked against the entry as they load (scale, pose, flip_normals: see environment_check.hpp).
   CheckedEnvironment environment =
