@@ -214,21 +214,29 @@ environment:
   EXPECT_GT(run.state().position.back().y(), 0.01);
 }
 
+// A shipped scene, and the input rows of a soak episode (the CSV after its header) as an input schedule.
+Scene shipped_scene(const std::string& name) {
+  return load_scene(std::filesystem::path(MCRSIM_SOURCE_DIR) / "scenes" / name);
+}
+InputSchedule soak_inputs(const std::string& file_name, const char* rows) {
+  const auto path = test::temp_file(file_name);
+  std::ofstream(path) << "t,bx,by,bz,insertion_speed\n" << rows;
+  return InputSchedule::load(path);
+}
+
 // A magnet tip retracted to the entry port while the field turns into the floor (a soak episode's inputs, seed
 // 11): the segment through the port (one node prescribed outside, the tip inside) tilts until its tip sags behind
 // the port's plane, yet what is inside is still probed, so the tip stays on the floor. Before, the candidates
 // were cut at the port's plane and the tip went 1.9 radii behind the floor.
 TEST(ContactPhysics, ASegmentTiltedThroughTheEntryPortKeepsItsTipOnTheFloor) {
-  const Scene scene = load_scene(std::filesystem::path(MCRSIM_SOURCE_DIR) / "scenes" / "planar_vasculature.yaml");
-  const auto inputs_path = test::temp_file("port_tilt_inputs.csv");
-  std::ofstream(inputs_path) << "t,bx,by,bz,insertion_speed\n"
-                                "0,-0.0040194750415476523,-0.0023365288877204553,0.005265047165055845,"
-                                "-0.015261341903918649\n"
-                                "0.86763825421265117,-0.00077981470197032842,0.006200743976712041,"
-                                "-0.022828881483114363,-0.015277636987120532\n"
-                                "1.8408998862244146,-0.0002412155352168039,0.00027254879019001,"
-                                "0.00018938835713839251,0\n";
-  Simulation run(scene, InputSchedule::load(inputs_path));
+  const Scene scene = shipped_scene("planar_vasculature.yaml");
+  Simulation run(scene, soak_inputs("port_tilt_inputs.csv",
+                                    "0,-0.0040194750415476523,-0.0023365288877204553,0.005265047165055845,"
+                                    "-0.015261341903918649\n"
+                                    "0.86763825421265117,-0.00077981470197032842,0.006200743976712041,"
+                                    "-0.022828881483114363,-0.015277636987120532\n"
+                                    "1.8408998862244146,-0.0002412155352168039,0.00027254879019001,"
+                                    "0.00018938835713839251,0\n"));
   const double floor_z = -2e-3, radius = 0.5e-3;
   const double port_x = run.scene().instrument.base.position.x();
   double lowest = 1.0;
@@ -252,18 +260,17 @@ TEST(ContactPhysics, ASegmentTiltedThroughTheEntryPortKeepsItsTipOnTheFloor) {
 // is kept within the entry's lumen, so the tip stays inside the phantom. Before, it swung out through the entry
 // and up behind the phantom's end, 5.8 radii outside the mesh.
 TEST(ContactPhysics, TheSegmentThroughTheEntryStaysInTheEntrysLumen) {
-  const Scene scene = load_scene(std::filesystem::path(MCRSIM_SOURCE_DIR) / "scenes" / "planar_vasculature.yaml");
-  const auto inputs_path = test::temp_file("entry_lumen_inputs.csv");
-  std::ofstream(inputs_path) << "t,bx,by,bz,insertion_speed\n"
-                                "0,-0.0074231175709601723,0.0030079166882395875,0.0011093606978007523,"
-                                "-0.012702592758145406\n"
-                                "0.66846888044511155,-0.0016189827482601124,-0.0017582852234135518,"
-                                "-0.012221724035091728,-0.0096039749681242487\n"
-                                "1.2789711558534538,0.011961265864959082,-0.0051320520966705039,0.01388679711749979,"
-                                "-0.017207816344213329\n"
-                                "2.2298558429204265,-0.0055149551874501303,0.011490682245338488,0.016752424969513114,"
-                                "0.011426739617577487\n";
-  Simulation run(scene, InputSchedule::load(inputs_path));
+  const Scene scene = shipped_scene("planar_vasculature.yaml");
+  Simulation run(scene,
+                 soak_inputs("entry_lumen_inputs.csv",
+                             "0,-0.0074231175709601723,0.0030079166882395875,0.0011093606978007523,"
+                             "-0.012702592758145406\n"
+                             "0.66846888044511155,-0.0016189827482601124,-0.0017582852234135518,"
+                             "-0.012221724035091728,-0.0096039749681242487\n"
+                             "1.2789711558534538,0.011961265864959082,-0.0051320520966705039,0.01388679711749979,"
+                             "-0.017207816344213329\n"
+                             "2.2298558429204265,-0.0055149551874501303,0.011490682245338488,0.016752424969513114,"
+                             "0.011426739617577487\n"));
   const CollisionMesh mesh(anatomy::generate(scene.anatomy).mesh);
   const double radius = 0.5e-3;
   double worst = 1.0;

@@ -122,7 +122,7 @@ void RodContactSolver::detect(const Rod& rod, const RodState& state, bool first_
     c.segment = probed_[static_cast<std::size_t>(c.segment)];
     if (first_pass) near_wall_[static_cast<std::size_t>(c.segment)] = 1;
   }
-  add_sheath_candidate(rod, state);
+  add_sheath_candidate(rod);
 }
 
 // The segment through the port (its first node prescribed outside, its second inside) passes through the entry's
@@ -130,32 +130,37 @@ void RodContactSolver::detect(const Rod& rod, const RodState& state, bool first_
 // sheath_radius of the axis. A candidate only once the free motion has taken that point beyond it (a segment that
 // the field swings about its prescribed node, its tip out through the entry), so that runs which never do that
 // are unchanged.
-void RodContactSolver::add_sheath_candidate(const Rod& rod, const RodState& state) {
+void RodContactSolver::add_sheath_candidate(const Rod& rod) {
   if (settings_.sheath_radius <= 0.0 || settings_.port_axis.squaredNorm() == 0.0) return;
   for (int e = 0; e + 1 < rod.nodes(); ++e) {
     const auto a = static_cast<std::size_t>(e);
     if (!prescribed_[a] || prescribed_[a + 1]) continue;
-    const Vector3d chord = state.position[a + 1] - state.position[a];
-    const double length = chord.norm();
-    const double behind = (settings_.port - state.position[a]).dot(settings_.port_axis);
-    if (length <= 0.0 || behind <= 0.0 || behind >= length) return;
+    const double port = port_fraction(a, false);
+    if (port <= 0.0 || port >= 1.0) return;
     ContactCandidate c;
     c.segment = e;
-    c.parameter = behind / length;
-    c.axis_point = state.position[a] + c.parameter * chord;
-    const Vector3d from_axis =
-        c.axis_point - settings_.port - (c.axis_point - settings_.port).dot(settings_.port_axis) * settings_.port_axis;
+    c.parameter = port;
+    c.axis_point = probe_positions_[a] + port * (probe_positions_[a + 1] - probe_positions_[a]);
+    const Vector3d from_port = c.axis_point - settings_.port;
+    const Vector3d from_axis = from_port - from_port.dot(settings_.port_axis) * settings_.port_axis;
     const double offset = from_axis.norm();
-    const double radius = rod.elements[a].outer_radius;
-    c.gap = settings_.sheath_radius - offset - radius;
+    c.gap = settings_.sheath_radius - offset - rod.elements[a].outer_radius;
     if (offset < 1e-12 || c.gap >= 0.0) return;
     c.normal = -from_axis / offset;
     c.wall_point = c.axis_point - (settings_.sheath_radius - offset) * c.normal;
     c.triangle = kSheath;
     candidates_.push_back(c);
-    if (near_wall_.size() > a) near_wall_[a] = 1;
+    near_wall_[a] = 1;
     return;
   }
+}
+
+// The fraction of segment a (nodes a, a + 1 of the latest detection) from its prescribed end (node a + 1 when
+// `from_b`) to the port, measured along the segment: the part still behind the port.
+double RodContactSolver::port_fraction(std::size_t a, bool from_b) const {
+  const double length = (probe_positions_[a + 1] - probe_positions_[a]).norm();
+  const double behind = (settings_.port - probe_positions_[from_b ? a + 1 : a]).dot(settings_.port_axis);
+  return length > 0.0 ? behind / length : 1.0;
 }
 
 // 2. Per segment the closest candidate of each distinct wall direction (a channel's floor and ceiling are two), and on
@@ -166,14 +171,9 @@ std::vector<const ContactCandidate*> RodContactSolver::select(const Rod& rod, co
   for (const ContactCandidate& c : candidates_) {
     const bool fixed_a = prescribed_[static_cast<std::size_t>(c.segment)];
     const bool fixed_b = prescribed_[static_cast<std::size_t>(c.segment + 1)];
-    if ((fixed_a || fixed_b) && c.triangle != kSheath) {
-      const auto a = static_cast<std::size_t>(c.segment);
-      const Vector3d& fixed = probe_positions_[fixed_a ? a : a + 1];
-      const double length = (probe_positions_[a + 1] - probe_positions_[a]).norm();
-      const double behind = (settings_.port - fixed).dot(settings_.port_axis);  // the fixed node behind the port
-      const double from_fixed = fixed_a ? c.parameter : 1.0 - c.parameter;
-      if (from_fixed * length < behind) continue;
-    }
+    if ((fixed_a || fixed_b) && c.triangle != kSheath &&
+        (fixed_a ? c.parameter : 1.0 - c.parameter) < port_fraction(static_cast<std::size_t>(c.segment), !fixed_a))
+      continue;
     // An axis point behind a wall is inside a solid, and behind every face of it within reach: the post's side it
     // just crossed, but also the post's top and bottom caps a channel height away (one of them coincident with the
     // lid, facing the other way). A face counts as penetrated only if the same material point was in front of its

@@ -128,7 +128,8 @@ class RodContactSolver {
   };
   // The steps of correct(), in order (see the top of this file).
   void detect(const Rod& rod, const RodState& state, bool first_pass);
-  void add_sheath_candidate(const Rod& rod, const RodState& state);
+  void add_sheath_candidate(const Rod& rod);
+  double port_fraction(std::size_t a, bool from_b) const;
   std::vector<const ContactCandidate*> select(const Rod& rod, const RodState& start) const;
   std::vector<Constraint> constrain(const Rod& rod, const RodState& start, const RodState& state,
                                     const std::vector<const ContactCandidate*>& kept) const;
