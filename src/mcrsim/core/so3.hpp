@@ -3,6 +3,7 @@
 // rod's exact stiffness needs. Increments live in the body frame: R <- R * exp(hat(delta)).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 
 namespace mcrsim::so3 {
 
@@ -50,10 +51,11 @@ inline double log_jacobian_third_series(double t2) {
   return k0 + t2 * (k1 + t2 * (k2 + t2 * (k3 + t2 * (k4 + t2 * (k5 + t2 * k6)))));
 }
 double log_jacobian_third_closed_form(double theta);
-inline double log_jacobian_third(double theta) {
-  if (theta * theta < 0.25) return log_jacobian_third_series(theta * theta);
-  return log_jacobian_third_closed_form(theta);
+// From t2 = theta^2 (the element kernel has it, and needs no square root below 0.5 rad).
+inline double log_jacobian_third_squared(double t2) {
+  return t2 < 0.25 ? log_jacobian_third_series(t2) : log_jacobian_third_closed_form(std::sqrt(t2));
 }
+inline double log_jacobian_third(double theta) { return log_jacobian_third_squared(theta * theta); }
 
 // d log(exp(psi) exp(delta)) / d delta at delta = 0.
 Matrix3d right_jacobian_inverse(const Vector3d& psi);

@@ -133,8 +133,7 @@ MCRSIM_KERNEL double add_cosserat_element(const Vector3d& xa, const Eigen::Quate
   const M3 even_mu = even(psi, psi2, coef, mu, dot(psi, mu));
   const M3 Fmu = even_mu - 0.5 * muh;  // d(J_r^{-1} mu)/d psi
   const M3 Gmu = even_mu + 0.5 * muh;  // d(J_l^{-1} mu)/d psi
-  const double k =
-      psi2 < 0.25 ? so3::log_jacobian_third_series(psi2) : so3::log_jacobian_third_closed_form(std::sqrt(psi2));
+  const double k = so3::log_jacobian_third_squared(psi2);
   const M3 H = coef.c * (outer(p, n) + outer(n, p) - identity(2.0 * pn)) +
                coef.dc_over_theta * (outer(grad_q, psi) + outer(psi, grad_q)) + identity(q * coef.dc_over_theta) +
                outer((q * k) * psi, psi);
