@@ -77,6 +77,7 @@ Eigen::Matrix3d contact_frame(const Eigen::Vector3d& normal, const Eigen::Vector
 CollisionMesh::CollisionMesh(TriangleMesh mesh) : mesh_(std::move(mesh)) {
   const std::size_t nt = mesh_.triangles.size(), nv = mesh_.vertices.size();
   face_normals_.resize(nt);
+  plane_normals_.resize(nt);
   corners_.resize(nt);
   vertex_normals_.assign(nv, Eigen::Vector3d::Zero());
   triangle_edges_.resize(nt);
@@ -94,6 +95,7 @@ CollisionMesh::CollisionMesh(TriangleMesh mesh) : mesh_(std::move(mesh)) {
     }
     corners_[t] = {corner[0], corner[1], corner[2]};
     face_normals_[t] = normalized_or((corner[1] - corner[0]).cross(corner[2] - corner[0]), Eigen::Vector3d::UnitZ());
+    plane_normals_[t] = normalized_or((corner[1] - corner[0]).cross(corner[2] - corner[0]), Eigen::Vector3d::Zero());
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d e1 = corner[(k + 1) % 3] - corner[k], e2 = corner[(k + 2) % 3] - corner[k];
       const double angle = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
@@ -164,6 +166,8 @@ MCRSIM_KERNEL void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, d
   reached.clear();
   for (const int t : nearby) {
     if (triangle_boxes_[static_cast<std::size_t>(t)].squared_distance(p) > reach * reach) continue;
+    const double plane = plane_normals_[static_cast<std::size_t>(t)].dot(p - vertex(t, 0));
+    if (plane * plane > reach * reach) continue;  // the triangle's plane is farther: so is the triangle
     const TrianglePoint tp = closest_point_on_triangle(p, vertex(t, 0), vertex(t, 1), vertex(t, 2));
     const double d = (p - tp.point).norm();
     if (d <= reach) reached.push_back({t, d, tp});
@@ -226,9 +230,9 @@ MCRSIM_KERNEL void CollisionMesh::proximity(std::span<const RodSegment> segments
       options.max_sample_spacing > 0.0 ? options.max_sample_spacing : std::numeric_limits<double>::infinity();
   // One tree query per run of a few probes gathers the triangles they can reach: a query per segment would,
   // for a long element lying across a vessel, gather a box of wall far larger than the probes' reach.
-  constexpr int kProbesPerQuery = 4;
-  std::vector<int> nearby;
-  std::vector<Reached> reached;
+  constexpr int kProbesPerQuery = 8;
+  thread_local std::vector<int> nearby;  // scratch, kept for the next call
+  thread_local std::vector<Reached> reached;
   for (std::size_t i = 0; i < segments.size(); ++i) {
     const RodSegment& s = segments[i];
     const double reach =
