@@ -25,8 +25,10 @@ namespace {
 std::filesystem::path scenes() { return std::filesystem::path(__FILE__).parent_path().parent_path() / "scenes"; }
 
 // The scene replayed to `warm_up` seconds; the steps after it run on the inputs' held last row or beyond.
-std::unique_ptr<mcrsim::Simulation> warmed(const std::string& file, double warm_up) {
-  const mcrsim::Scene scene = mcrsim::load_scene(scenes() / file);
+std::unique_ptr<mcrsim::Simulation> warmed(const std::string& file, double warm_up,
+                                           mcrsim::ContactSpec::Walls walls = mcrsim::ContactSpec::Walls::mesh) {
+  mcrsim::Scene scene = mcrsim::load_scene(scenes() / file);
+  scene.contact.walls = walls;
   const mcrsim::RunPlan plan = mcrsim::plan_run(scene, std::nullopt, std::nullopt);
   auto sim = std::make_unique<mcrsim::Simulation>(scene, plan.inputs);
   const long steps = std::lround(warm_up / scene.time_step);
@@ -63,8 +65,9 @@ void time_steps(benchmark::State& state, mcrsim::Simulation* sim) {
   state.counters["steps_per_s"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
 }
 
-void step_scenario(benchmark::State& state, const std::string& file, double warm_up) {
-  time_steps(state, warmed(file, warm_up).get());
+void step_scenario(benchmark::State& state, const std::string& file, double warm_up,
+                   mcrsim::ContactSpec::Walls walls = mcrsim::ContactSpec::Walls::mesh) {
+  time_steps(state, warmed(file, warm_up, walls).get());
 }
 
 // Planar vasculature: the tip in the lower branches, against the channel walls (from t = 8 s).
@@ -78,6 +81,18 @@ BENCHMARK(BM_StepAorticArch)->Unit(benchmark::kMicrosecond)->Iterations(200);
 // ICA, medium tip: in the siphon (from t = 12 s).
 void BM_StepCarotidSiphon(benchmark::State& state) { step_scenario(state, "ica_aneurysm_medium.yaml", 12.0); }
 BENCHMARK(BM_StepCarotidSiphon)->Unit(benchmark::kMicrosecond)->Iterations(400);
+
+// The same two moments with the probes querying the lumen's sampled signed distance (contact.walls:
+// distance_field) instead of the mesh's triangles.
+void BM_StepAorticArchField(benchmark::State& state) {
+  step_scenario(state, "aortic_arch_medium.yaml", 14.0, mcrsim::ContactSpec::Walls::distance_field);
+}
+BENCHMARK(BM_StepAorticArchField)->Unit(benchmark::kMicrosecond)->Iterations(200);
+
+void BM_StepCarotidSiphonField(benchmark::State& state) {
+  step_scenario(state, "ica_aneurysm_medium.yaml", 12.0, mcrsim::ContactSpec::Walls::distance_field);
+}
+BENCHMARK(BM_StepCarotidSiphonField)->Unit(benchmark::kMicrosecond)->Iterations(400);
 
 // The shared real aorta (J2-Naviworks.stl), the medium aortic-arch catheter pushed in at 1 cm/s from the
 // reference entry with no field, as in the shared-aorta contact test: the whole 30 s (0.3 m) run, the catheter

@@ -7,6 +7,8 @@
 # base), inside the workspace from the start. currents.csv records the currents of every step.
 name: aortic-arch-medium-coils
 task: {anatomy: aortic_arch, target: BCA}
+# The probes query the lumen's signed distance, sampled when the arch is generated, instead of its mesh.
+contact: {walls: distance_field}
 emns:
   type: coils
   system: default

@@ -4,6 +4,8 @@
 # uniform field at the eMNS centre, the paper's numerics (6 distal nodes, 0.6 nodes/cm, dt 20 ms, mu 0.02).
 name: aortic-arch-short
 task: {anatomy: aortic_arch, target: BCA}
+# The probes query the lumen's signed distance, sampled when the arch is generated, instead of its mesh.
+contact: {walls: distance_field}
 emns: {type: uniform, field: [0, 0, 0.02]}
 instrument:
   preset: aa_short

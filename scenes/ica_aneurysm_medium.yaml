@@ -5,7 +5,9 @@
 name: ica-aneurysm-medium
 task: {anatomy: ica_aneurysm, target: aneurysm}
 emns: {type: uniform, field: [0, 0, 0.02]}
-contact: {alarm_distance: 0.5e-3}  # the vessel is 4 mm wide: candidates within half a millimetre
+# The vessel is 4 mm wide: candidates within half a millimetre; the probes query the lumen's signed distance,
+# sampled when the vessel is generated, instead of its mesh.
+contact: {alarm_distance: 0.5e-3, walls: distance_field}
 instrument:
   preset: ica_medium
   insertion: 0.01

@@ -2,6 +2,7 @@
 // (genus one), and the fillet of a smooth union.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -87,6 +88,43 @@ TEST(Polygonise, RejectsBadOptions) {
   const auto ball = sphere(Eigen::Vector3d::Zero(), 0.01);
   EXPECT_THROW(polygonise(*ball, {0.0}), std::invalid_argument);
   EXPECT_THROW(polygonise(*ball, {-1e-3}), std::invalid_argument);
+}
+
+// The sampled wall field of a straight tube against its signed distance |p - axis| - r: value and gradient over
+// the band on both sides of the wall, nothing reported beyond it, and the mesh that of polygonise().
+TEST(Polygonise, TheWallFieldOfATubeIsItsSignedDistance) {
+  const double r = 0.005, length = 0.04, h = 0.5e-3, band = 2e-3;
+  const Centerline axis("axis", {{Eigen::Vector3d(0, 0, 0), r}, {Eigen::Vector3d(0, 0, length), r}}, 1e-3);
+  const PolygonisedWall wall = polygonise_wall(*tube(axis), {h, band});
+  ASSERT_NE(wall.field, nullptr);
+  EXPECT_DOUBLE_EQ(wall.field->band(), band);
+  const TriangleMesh mesh = polygonise(*tube(axis), {h});
+  EXPECT_EQ(wall.mesh.triangles.size(), mesh.triangles.size());
+  EXPECT_EQ(wall.mesh.vertices, mesh.vertices);
+  double worst_value = 0.0, worst_angle = 0.0;
+  int sampled = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const double angle = 0.0137 * i, z = 0.01 + 0.02 * (i % 97) / 97.0;
+    const double distance = -band + 2.0 * band * (i % 101) / 100.0;  // signed, > 0 in the wall
+    const Eigen::Vector3d radial(std::cos(angle), std::sin(angle), 0.0);
+    const Eigen::Vector3d p = (r + distance) * radial + Eigen::Vector3d(0, 0, z);
+    double value = 0.0;
+    Eigen::Vector3d gradient;
+    ASSERT_TRUE(wall.field->sample(p, value, gradient)) << "within the band at " << distance << " m";
+    ++sampled;
+    worst_value = std::max(worst_value, std::abs(value - distance));
+    worst_angle = std::max(worst_angle, std::acos(std::clamp(gradient.normalized().dot(radial), -1.0, 1.0)));
+  }
+  EXPECT_EQ(sampled, 2000);
+  // Trilinear interpolation of a distance whose level sets curve with 1 / (r + distance), in the two directions
+  // across the axis: at most 2 h^2 / (8 (r - band)) = 21 um, measured 10.2 um (the mesh's wall: within 50 um, a
+  // tenth of a voxel); the gradient of the interpolant is piecewise linear across a voxel: 0.083 rad measured.
+  EXPECT_LT(worst_value, 1.2e-5);
+  EXPECT_LT(worst_angle, 0.09);
+  double value = 0.0;
+  Eigen::Vector3d gradient;
+  EXPECT_FALSE(wall.field->sample(Eigen::Vector3d(0, 0, length / 2), value, gradient));  // on the axis, 5 mm away
+  EXPECT_FALSE(wall.field->sample(Eigen::Vector3d(r + band + 3 * h, 0, length / 2), value, gradient));
 }
 
 }  // namespace

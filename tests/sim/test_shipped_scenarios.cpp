@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "mcrsim/anatomy/anatomy.hpp"
@@ -26,8 +27,10 @@ struct Outcome {
   double max_contact_force = 0.0;
 };
 
-Outcome replay(const std::string& file) {
-  const Scene scene = load_scene(std::filesystem::path(MCRSIM_SOURCE_DIR) / "scenes" / file);
+// `walls`: what the probes query, when not the scene's own choice.
+Outcome replay(const std::string& file, std::optional<ContactSpec::Walls> walls = std::nullopt) {
+  Scene scene = load_scene(std::filesystem::path(MCRSIM_SOURCE_DIR) / "scenes" / file);
+  if (walls) scene.contact.walls = *walls;
   const RunPlan plan = plan_run(scene, std::nullopt, std::nullopt);
   const anatomy::Anatomy anatomy = anatomy::generate(scene.anatomy);
   const CollisionMesh mesh(anatomy.mesh);
@@ -57,9 +60,11 @@ Outcome replay(const std::string& file) {
 }
 
 // Bounds about twice what the recorded navigations measure (docs/validation.md): the latest time the target may
-// first be reached, the deepest a node's surface may sit behind a wall (radii; contact itself is gap 0), and the
-// largest single contact force. The stiff ICA guidewire (20 GPa, mu 0.3) pushed through the siphon carries
-// newtons, the catheters millinewtons.
+// first be reached, the deepest a node's surface may sit behind a wall (radii, measured against the mesh; contact
+// itself is gap 0), and the largest single contact force. The stiff ICA guidewire (20 GPa, mu 0.3) pushed through
+// the siphon carries newtons, the catheters millinewtons. The vessels' probes query the lumen's sampled signed
+// distance (contact.walls: distance_field): their nodes sit behind the mesh by what separates the two surfaces
+// (the mesh's chords inside curved walls, the field's interpolation), 0.04 to 0.15 radii of these instruments.
 struct Expected {
   double latest_reach;  // s
   double deepest_gap;   // radii
@@ -70,14 +75,14 @@ Expected expected(const std::string& scene) {
   if (scene == "planar_calibration.yaml") return {6.5, -0.05, 1e-3};     // measured 6.00 s, in free space, no contact
   if (scene == "planar_vasculature.yaml") return {12.5, -0.05, 3.5e-3};  // 11.48 s, +0.024, 1.7 mN
   if (scene == "planar_freeform.yaml") return {16.5, -0.05, 0.01};       // 15.14 s, -0.000, 4.9 mN
-  if (scene == "aortic_arch_short.yaml") return {18.0, -0.12, 0.025};    // 16.54 s, -0.063 (the tip's jitter), 12.3 mN
-  if (scene == "aortic_arch_medium.yaml") return {17.5, -0.05, 0.02};    // 16.16 s, -0.001, 10.3 mN
-  if (scene == "aortic_arch_long.yaml") return {17.5, -0.05, 0.017};     // 15.92 s, -0.000, 8.2 mN
+  if (scene == "aortic_arch_short.yaml") return {18.0, -0.08, 0.025};    // 16.54 s, -0.037, 11.5 mN
+  if (scene == "aortic_arch_medium.yaml") return {17.5, -0.08, 0.02};    // 16.14 s, -0.037, 9.6 mN
+  if (scene == "aortic_arch_long.yaml") return {17.5, -0.12, 0.012};     // 15.92 s, -0.063, 5.4 mN
   // The coil-driven scenes: the gradient force presses the magnets onto the plate's floor (planar) and towards the
   // coils behind the patient (arch).
   if (scene == "planar_calibration_coils.yaml") return {4.0, -0.05, 4e-3};    // 2.02 s, -0.005, 2.0 mN
-  if (scene == "aortic_arch_medium_coils.yaml") return {16.5, -0.05, 0.027};  // 8.18 s, -0.000, 13.3 mN
-  if (scene == "ica_aneurysm_medium.yaml") return {19.0, -0.1, 35.0};         // 17.76 s, -0.039, 17.3 N
+  if (scene == "aortic_arch_medium_coils.yaml") return {16.5, -0.08, 0.027};  // 8.18 s, -0.042, 14.1 mN
+  if (scene == "ica_aneurysm_medium.yaml") return {19.0, -0.3, 18.0};         // 17.59 s, -0.149, 9.0 N
   ADD_FAILURE() << "no expectations for " << scene;
   return {0.0, 0.0, 0.0};
 }
@@ -108,6 +113,39 @@ INSTANTIATE_TEST_SUITE_P(AorticArch, ShippedScenario,
 INSTANTIATE_TEST_SUITE_P(Coils, ShippedScenario,
                          testing::Values("planar_calibration_coils.yaml", "aortic_arch_medium_coils.yaml"), scene_name);
 INSTANTIATE_TEST_SUITE_P(Carotid, ShippedScenario, testing::Values("ica_aneurysm_medium.yaml"), scene_name);
+
+// The vessel navigations with the probes querying the mesh's triangles instead (contact.walls: mesh): the same
+// tasks achieved. Bounds about twice the measured (in the comments).
+Expected mesh_expected(const std::string& scene) {
+  if (scene == "aortic_arch_short.yaml") return {18.0, -0.12, 0.025};  // 16.54 s, -0.063 (the tip's jitter), 12.3 mN
+  if (scene == "aortic_arch_medium.yaml") return {17.5, -0.05, 0.02};  // 16.16 s, -0.001, 10.3 mN
+  if (scene == "aortic_arch_long.yaml") return {17.5, -0.05, 0.017};   // 15.92 s, -0.000, 8.2 mN
+  if (scene == "ica_aneurysm_medium.yaml") return {19.0, -0.1, 35.0};  // 17.76 s, -0.039, 17.3 N
+  ADD_FAILURE() << "no expectations for " << scene;
+  return {0.0, 0.0, 0.0};
+}
+
+class MeshWallsScenario : public testing::TestWithParam<std::string> {};
+
+TEST_P(MeshWallsScenario, AchievesItsTaskInsideTheAnatomy) {
+  const Outcome o = replay(GetParam(), ContactSpec::Walls::mesh);
+  std::printf(
+      "%s (mesh walls): target first reached at %.2f s, worst surface gap %.3f radii, max contact force "
+      "%.4f N\n",
+      GetParam().c_str(), o.first_reached, o.worst_gap, o.max_contact_force);
+  const Expected e = mesh_expected(GetParam());
+  EXPECT_TRUE(o.finished);
+  EXPECT_TRUE(o.reached) << GetParam() << ": the tip is not in the target at the end";
+  EXPECT_GT(o.first_reached, 0.0);
+  EXPECT_LT(o.first_reached, e.latest_reach) << GetParam();
+  EXPECT_GT(o.worst_gap, e.deepest_gap) << GetParam();
+  EXPECT_LT(o.max_contact_force, e.max_force) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(Vessels, MeshWallsScenario,
+                         testing::Values("aortic_arch_short.yaml", "aortic_arch_medium.yaml", "aortic_arch_long.yaml",
+                                         "ica_aneurysm_medium.yaml"),
+                         scene_name);
 
 }  // namespace
 }  // namespace mcrsim

@@ -318,7 +318,9 @@ Anatomy aortic_arch(const GeneratorOptions& options, const Dimensions& d) {
   const ImplicitPtr lumen =
       smooth_union({aorta_shape, tube(bca, TubeEnd::round), tube(lcc, TubeEnd::round), tube(lsa, TubeEnd::round)},
                    3 * mm * d.radius_scale);
-  a.mesh = polygonise(*lumen, {voxel(options, a.name)});
+  PolygonisedWall wall = polygonise_wall(*lumen, {voxel(options, a.name), options.field_band});
+  a.mesh = std::move(wall.mesh);
+  a.field = std::move(wall.field);
   a.centerlines = {aorta, bca, lcc, lsa};
   // 20 mm above the closed lower end, heading up the descending aorta.
   a.entry = entry_on(aorta, 20 * mm * d.length_scale);
@@ -353,7 +355,9 @@ Anatomy ica_aneurysm(const GeneratorOptions& options, const Dimensions& d) {
   const double vessel_radius = ica.radii()[apex];
   const Eigen::Vector3d sac_centre = ica.points()[apex] + Eigen::Vector3d::UnitY() * (sac_radius + 0.5 * vessel_radius);
   const ImplicitPtr lumen = smooth_union({tube(ica), sphere(sac_centre, sac_radius)}, 1 * mm * d.radius_scale);
-  a.mesh = polygonise(*lumen, {voxel(options, a.name)});
+  PolygonisedWall wall = polygonise_wall(*lumen, {voxel(options, a.name), options.field_band});
+  a.mesh = std::move(wall.mesh);
+  a.field = std::move(wall.field);
   a.centerlines = {ica};
   a.entry = entry_on(ica, 5 * mm * d.length_scale);
   a.targets.push_back(Target::ball("aneurysm", sac_centre, sac_radius, ica));

@@ -3,12 +3,14 @@
 // applications (Section IV), each with its wall mesh, its named centerlines, an entry pose and named
 // targets. All in metres, made from code alone.
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "mcrsim/anatomy/centerline.hpp"
 #include "mcrsim/contact/triangle_mesh.hpp"
+#include "mcrsim/contact/wall_field.hpp"
 #include "mcrsim/core/yaml_reader.hpp"
 
 namespace mcrsim::anatomy {
@@ -49,6 +51,8 @@ struct Anatomy {
   std::vector<Centerline> centerlines;  // first: the path from the entry; then the branches
   Pose entry;                           // inside the lumen; local +x is the insertion direction
   std::vector<Target> targets;
+  // The lumen's signed distance on a band around the wall (vessels generated with GeneratorOptions::field_band).
+  std::shared_ptr<const WallField> field;
 
   const Centerline& centerline(const std::string& name) const;  // throws std::out_of_range
   const Target& target(const std::string& name) const;          // throws std::out_of_range
@@ -56,6 +60,8 @@ struct Anatomy {
 
 struct GeneratorOptions {
   double voxel_size = 0.0;  // m; 0: the anatomy's default (see default_voxel_size)
+  // m; > 0: the vessels (aortic_arch, ica_aneurysm) also keep their signed distance on a band this wide.
+  double field_band = 0.0;
 };
 
 // Names accepted by generate(): planar_calibration, planar_vasculature, planar_freeform, aortic_arch,

@@ -5,6 +5,7 @@
 #include <openvdb/tools/SignedFloodFill.h>
 #include <openvdb/tools/VolumeToMesh.h>
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <stdexcept>
@@ -25,17 +26,75 @@ void initialise_openvdb() {
 
 int floor_to_block(double index) { return static_cast<int>(std::floor(index / kBlock)) * kBlock; }
 
+// The sampled values between voxel centres: trilinear, its gradient that of the interpolant. Reads go through an
+// accessor of their own, so that threads may sample one field together.
+class GridField final : public WallField {
+ public:
+  GridField(openvdb::FloatGrid::ConstPtr grid, double voxel, double band)
+      : grid_(std::move(grid)), h_(voxel), band_(band) {}
+
+  bool sample(const Eigen::Vector3d& p, double& value, Eigen::Vector3d& gradient) const override {
+    const Eigen::Vector3d u = p / h_;
+    const Eigen::Vector3d base = u.array().floor();
+    const Eigen::Vector3d f = u - base;
+    if (!base.allFinite() || base.cwiseAbs().maxCoeff() > 1e9) return false;
+    const openvdb::Coord origin(static_cast<int>(base.x()), static_cast<int>(base.y()), static_cast<int>(base.z()));
+    auto accessor = grid_->getConstAccessor();
+    double c[2][2][2];
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) {
+        for (int k = 0; k < 2; ++k) {
+          const openvdb::Coord ijk = origin.offsetBy(i, j, k);
+          if (!accessor.isValueOn(ijk)) return false;  // outside the band: the background is no distance
+          c[i][j][k] = accessor.getValue(ijk);
+        }
+      }
+    }
+    const double x = f.x(), y = f.y(), z = f.z();
+    const auto lerp = [](double a, double b, double t) { return a + t * (b - a); };
+    double e[2][2], g[2];  // along z, then y
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) e[i][j] = lerp(c[i][j][0], c[i][j][1], z);
+      g[i] = lerp(e[i][0], e[i][1], y);
+    }
+    value = lerp(g[0], g[1], x);
+    const double dx = g[1] - g[0];
+    const double dy = lerp(e[0][1] - e[0][0], e[1][1] - e[1][0], x);
+    double dz_edges[2][2];
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) dz_edges[i][j] = c[i][j][1] - c[i][j][0];
+    }
+    const double dz = lerp(lerp(dz_edges[0][0], dz_edges[0][1], y), lerp(dz_edges[1][0], dz_edges[1][1], y), x);
+    gradient = Eigen::Vector3d(dx, dy, dz) / h_;
+    return true;
+  }
+  double band() const override { return band_; }
+
+ private:
+  openvdb::FloatGrid::ConstPtr grid_;
+  double h_;
+  double band_;
+};
+
 }  // namespace
 
 TriangleMesh polygonise(const Implicit& shape, const PolygoniseOptions& options) {
+  PolygoniseOptions mesh_only = options;
+  mesh_only.field_band = 0.0;
+  return polygonise_wall(shape, mesh_only).mesh;
+}
+
+PolygonisedWall polygonise_wall(const Implicit& shape, const PolygoniseOptions& options) {
   const double h = options.voxel_size;
   if (!(h > 0.0)) throw std::invalid_argument("polygonise: voxel size must be positive");
+  if (!(options.field_band >= 0.0)) throw std::invalid_argument("polygonise: field band must not be negative");
   const Eigen::AlignedBox3d bounds = shape.bounds();
   if (bounds.isEmpty()) throw std::invalid_argument("polygonise: the shape is empty");
   initialise_openvdb();
 
-  // 1. A level-set grid whose voxel (i, j, k) sits at (i, j, k) * h in metres.
-  const double band = kBandVoxels * h;
+  // 1. A level-set grid whose voxel (i, j, k) sits at (i, j, k) * h in metres. A field is sampled a voxel beyond
+  //    its band, so that every point within the band has its eight voxels.
+  const double band = std::max(kBandVoxels * h, options.field_band > 0.0 ? options.field_band + 2.0 * h : 0.0);
   auto grid = openvdb::FloatGrid::create(static_cast<float>(band));
   grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
@@ -93,7 +152,9 @@ TriangleMesh polygonise(const Implicit& shape, const PolygoniseOptions& options)
 
   // 5. Triangles as volumeToMesh winds them, counter-clockwise seen from the negative side (the free
   //    space); quads split along the shorter diagonal.
-  TriangleMesh mesh;
+  PolygonisedWall wall;
+  if (options.field_band > 0.0) wall.field = std::make_shared<GridField>(grid, h, band - 2.0 * h);
+  TriangleMesh& mesh = wall.mesh;
   mesh.vertices.reserve(points.size());
   for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
   const auto add = [&mesh](openvdb::Index a, openvdb::Index b, openvdb::Index c) {
@@ -129,7 +190,7 @@ TriangleMesh polygonise(const Implicit& shape, const PolygoniseOptions& options)
     }
   }
   mesh.vertices = std::move(used);
-  return mesh;
+  return wall;
 }
 
 }  // namespace mcrsim::anatomy

@@ -1,7 +1,10 @@
 #pragma once
 // Turns an implicit free space into a closed triangle mesh of its wall, normals into the free space.
+#include <memory>
+
 #include "mcrsim/anatomy/implicit.hpp"
 #include "mcrsim/contact/triangle_mesh.hpp"
+#include "mcrsim/contact/wall_field.hpp"
 
 namespace mcrsim::anatomy {
 
@@ -9,11 +12,21 @@ struct PolygoniseOptions {
   // m; the wall lies within about 0.1 voxel of the true surface (chords cut inside curved walls). Smaller
   // voxels give proportionally more triangles: about 2 per voxel face of the wall.
   double voxel_size = 1e-3;
+  // m; > 0: the sampled values are also kept as a WallField on a band at least this wide on each side of the wall.
+  double field_band = 0.0;
+};
+
+struct PolygonisedWall {
+  TriangleMesh mesh;
+  std::shared_ptr<const WallField> field;  // when PolygoniseOptions::field_band > 0
 };
 
 // Samples `shape` on a narrow band of voxels and extracts its zero level set (OpenVDB's volumeToMesh).
 // The result is closed and manifold, triangles wound counter-clockwise seen from the free space.
 // Throws std::invalid_argument for a non-positive voxel size or an empty shape.
 TriangleMesh polygonise(const Implicit& shape, const PolygoniseOptions& options);
+// The same, with the sampled signed distance as a WallField (trilinear within each voxel; the band widened to
+// options.field_band plus a voxel). The mesh is the one polygonise() returns.
+PolygonisedWall polygonise_wall(const Implicit& shape, const PolygoniseOptions& options);
 
 }  // namespace mcrsim::anatomy

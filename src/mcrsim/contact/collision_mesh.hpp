@@ -116,10 +116,10 @@ class CollisionMesh {
   std::vector<Aabb> triangle_boxes_;
   std::vector<std::array<Eigen::Vector3d, 3>> corners_;  // each triangle's corners, together (the probes read them)
   std::vector<Eigen::Vector3d> face_normals_;
-  std::vector<Eigen::Vector3d> plane_normals_;  // the same, zero for a triangle without area (it has no plane)
-  std::vector<Eigen::Vector3d> vertex_normals_;                  // angle-weighted
-  std::vector<Eigen::Vector3d> edge_normals_;                    // sum of the adjacent face normals, normalised
-  std::vector<Eigen::Vector3i> triangle_edges_;                  // global edge index of each triangle's local edge k
+  std::vector<Eigen::Vector3d> plane_normals_;   // the same, zero for a triangle without area (it has no plane)
+  std::vector<Eigen::Vector3d> vertex_normals_;  // angle-weighted
+  std::vector<Eigen::Vector3d> edge_normals_;    // sum of the adjacent face normals, normalised
+  std::vector<Eigen::Vector3i> triangle_edges_;  // global edge index of each triangle's local edge k
   std::vector<int> edge_triangle_offsets_, edge_triangles_;      // CSR: triangles on each edge
   std::vector<int> vertex_triangle_offsets_, vertex_triangles_;  // CSR: triangles on each vertex
 };

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "mcrsim/contact/contact_jacobian.hpp"
+#include "mcrsim/contact/field_proximity.hpp"
 #include "mcrsim/contact/friction_solver.hpp"
 #include "mcrsim/core/so3.hpp"
 
@@ -20,8 +21,9 @@ constexpr double kCrossingTolerance = 0.75;    // of the radius: how far behind 
 constexpr double kRegularisation = 1e-6;       // each contact's added compliance, relative to its own
 }  // namespace
 
-RodContactSolver::RodContactSolver(CollisionMesh mesh, RodContactSettings settings)
-    : mesh_(std::move(mesh)), settings_(settings) {
+RodContactSolver::RodContactSolver(CollisionMesh mesh, RodContactSettings settings,
+                                   std::shared_ptr<const WallField> field)
+    : mesh_(std::move(mesh)), settings_(settings), field_(std::move(field)) {
   if (settings_.sheath_radius < 0.0) {
     const ClosestPoint c =
         settings_.port_axis.squaredNorm() > 0.0 ? mesh_.closest_point(settings_.port) : ClosestPoint{};
@@ -117,7 +119,11 @@ void RodContactSolver::detect(const Rod& rod, const RodState& state, bool first_
   options.alarm_distance = settings_.alarm_distance + settings_.distance;
   options.max_sample_spacing = settings_.sample_spacing;
   options.max_penetration = settings_.max_penetration;
-  mesh_.proximity(segments_, options, candidates_);
+  if (field_) {
+    field_proximity(*field_, segments_, options, candidates_);
+  } else {
+    mesh_.proximity(segments_, options, candidates_);
+  }
   for (ContactCandidate& c : candidates_) {
     c.segment = probed_[static_cast<std::size_t>(c.segment)];
     if (first_pass) near_wall_[static_cast<std::size_t>(c.segment)] = 1;

@@ -13,11 +13,13 @@
 // the corrected state's own gaps; each pass's forces are returned as their own contacts, each inside its cone.
 #include <Eigen/Core>
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "mcrsim/contact/collision_mesh.hpp"
 #include "mcrsim/contact/contact_jacobian.hpp"
+#include "mcrsim/contact/wall_field.hpp"
 #include "mcrsim/rod/backward_euler.hpp"
 #include "mcrsim/rod/instrument.hpp"
 #include "mcrsim/rod/rod_state.hpp"
@@ -67,7 +69,8 @@ bool same_contact(const A& a, const B& b, double length, double reach) {
 
 class RodContactSolver {
  public:
-  RodContactSolver(CollisionMesh mesh, RodContactSettings settings);
+  // With a field, the probes query it instead of the mesh's triangles (the mesh still serves the swept check).
+  RodContactSolver(CollisionMesh mesh, RodContactSettings settings, std::shared_ptr<const WallField> field = nullptr);
 
   // The first correction of a step, or a further one on the state the earlier ones corrected.
   enum class Pass { first, further };
@@ -105,6 +108,7 @@ class RodContactSolver {
  private:
   CollisionMesh mesh_;
   RodContactSettings settings_;
+  std::shared_ptr<const WallField> field_;
   std::vector<RodSegment> segments_;
   std::vector<ContactCandidate> candidates_;
   std::vector<int> probed_;                       // segment of each entry of segments_

@@ -99,6 +99,9 @@ Scene parse_scene(const YamlReader& root, const std::filesystem::path& scene_dir
                                              Range{0.0, 0.05, "a distance in metres between 0 and 0.05"});
     scene.contact.alarm_distance = contact->number("alarm_distance", scene.contact.alarm_distance,
                                                    Range{0.0, 0.1, "a distance in metres between 0 and 0.1"});
+    scene.contact.walls = contact->choice("walls", {"mesh", "distance_field"}, "mesh") == "distance_field"
+                              ? ContactSpec::Walls::distance_field
+                              : ContactSpec::Walls::mesh;
     contact->finish();
   }
 

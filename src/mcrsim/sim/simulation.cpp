@@ -53,7 +53,18 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
       checked_environment_mesh(scene, scene.instrument.base, scene.instrument.insertion.value_or(rod.total_length()),
                                radius, generated ? &*generated : nullptr);
   reports = std::move(environment.reports);
-  return std::make_unique<RodContactSolver>(CollisionMesh(std::move(environment.mesh)), settings);
+  std::shared_ptr<const WallField> field;
+  if (scene.contact.walls == ContactSpec::Walls::distance_field) {
+    const bool one_vessel = scene.environment.size() == 1 && generated && generated->field &&
+                            scene.environment[0].anatomy == generated->name;
+    if (!one_vessel) {
+      throw InputError(scene.file.string(), "contact.walls",
+                       "distance_field needs the task's generated vessel (aortic_arch or ica_aneurysm) as the only "
+                       "environment");
+    }
+    field = generated->field;
+  }
+  return std::make_unique<RodContactSolver>(CollisionMesh(std::move(environment.mesh)), settings, std::move(field));
 }
 }  // namespace
 
@@ -65,7 +76,20 @@ Simulation::Simulation(const Scene& scene, InputSchedule inputs, const anatomy::
   // A task's anatomy gives the default entry pose and the target region.
   std::optional<anatomy::Anatomy> generated;
   if (!scene_.anatomy.empty()) {
-    generated = given != nullptr ? *given : anatomy::generate(scene_.anatomy);
+    anatomy::GeneratorOptions options;
+    // The walls' distance on a band that holds every probe's reach (the alarm distance ahead, two radii behind).
+    if (scene_.contact.walls == ContactSpec::Walls::distance_field) {
+      double reach = 0.0;
+      for (const ElementProperties& e : rod_.elements) {
+        reach = std::max(
+            {reach, e.outer_radius + scene_.contact.alarm_distance + scene_.contact.distance, 2.0 * e.outer_radius});
+      }
+      options.field_band = reach;
+    }
+    // A given anatomy serves unless the probes need a field it lacks (or one too narrow for them).
+    const bool given_serves =
+        given != nullptr && (options.field_band == 0.0 || (given->field && given->field->band() >= options.field_band));
+    generated = given_serves ? *given : anatomy::generate(scene_.anatomy, options);
     if (!scene_.base_given) scene_.instrument.base = generated->entry;
     if (!scene_.target.empty()) {
       try {
