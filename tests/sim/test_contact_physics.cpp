@@ -1,15 +1,19 @@
 // Contact physics of the coupled rod: normal force balance, Coulomb friction, insertion without escape.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include "contact_scenes.hpp"
 #include "mcrsim/contact/collision_mesh.hpp"
+#include "mcrsim/contact/field_proximity.hpp"
 #include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/contact/mesh_io.hpp"
 #include "mcrsim/contact/rod_contact.hpp"
+#include "mcrsim/core/error.hpp"
 #include "mcrsim/field/uniform_field.hpp"
 #include "mcrsim/rod/backward_euler.hpp"
 #include "mcrsim/scene/scene.hpp"
@@ -222,6 +226,83 @@ InputSchedule soak_inputs(const std::string& file_name, const char* rows) {
   const auto path = test::temp_file(file_name);
   std::ofstream(path) << "t,bx,by,bz,insertion_speed\n" << rows;
   return InputSchedule::load(path);
+}
+
+// Probes on a distance field need a generated vessel alone: a planar phantom (floor and lid within one probe's
+// reach) with contact.walls: distance_field is refused with the key named, before any step.
+TEST(ContactPhysics, ADistanceFieldNeedsAGeneratedVessel) {
+  Scene scene = shipped_scene("planar_vasculature.yaml");
+  scene.contact.walls = ContactSpec::Walls::distance_field;
+  try {
+    Simulation sim(scene, InputSchedule::constant(Eigen::Vector3d::Zero()));
+    ADD_FAILURE() << "accepted a distance field for a planar phantom";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "contact.walls");
+    EXPECT_NE(std::string(e.what()).find("generated vessel"), std::string::npos) << e.what();
+  }
+}
+
+// The ICA's sampled distance against the mesh polygonised from the same samples: 2 mm pieces of a 0.35 mm wire
+// along the centerline, offset towards the wall so that their surface is 0.05-0.45 mm from it, probed every radius
+// with the scene's alarm distance. Every probe that the mesh gives a candidate gets one from the field, with the
+// same gap to within the two surfaces' difference and the same normal to within the facets' tilt.
+TEST(ContactPhysics, TheDistanceFieldSeesTheWallTheMeshSees) {
+  anatomy::GeneratorOptions generator;
+  generator.field_band = 1.2e-3;
+  const anatomy::Anatomy ica = anatomy::generate("ica_aneurysm", generator);
+  ASSERT_NE(ica.field, nullptr);
+  const CollisionMesh mesh(ica.mesh);
+  const anatomy::Centerline& line = ica.centerlines.front();
+  const double radius = 0.35e-3;
+  std::vector<RodSegment> segments;
+  int k = 0;
+  for (double s = 8e-3; s + 2e-3 < line.length() - 8e-3; s += 4e-3, ++k) {
+    const Eigen::Vector3d t = line.tangent(s);
+    const Eigen::Vector3d side = t.unitOrthogonal();
+    const Eigen::Vector3d out = Eigen::AngleAxisd(0.7 * k, t) * side;  // around the vessel from piece to piece
+    const double clearance = 0.05e-3 + 0.4e-3 * (k % 5) / 4.0;
+    const double offset = line.radius(s) - radius - clearance;
+    segments.push_back({line.position(s) + offset * out, line.position(s + 2e-3) + offset * out, radius});
+  }
+  ProximityOptions options;
+  options.alarm_distance = 0.5e-3;
+  options.max_sample_spacing = radius;
+  options.max_penetration = 2.0 * radius;
+  std::vector<ContactCandidate> from_mesh, from_field;
+  mesh.proximity(segments, options, from_mesh);
+  field_proximity(*ica.field, segments, options, from_field);
+  ASSERT_GT(from_mesh.size(), 100u);
+  double worst_gap = 0.0, worst_angle = 0.0;
+  std::vector<double> gaps;
+  int matched = 0, beyond = 0;
+  for (const ContactCandidate& m : from_mesh) {
+    const auto f = std::find_if(from_field.begin(), from_field.end(), [&](const ContactCandidate& c) {
+      return c.segment == m.segment && c.parameter == m.parameter;
+    });
+    if (f == from_field.end()) {
+      // Only at the edge of the alarm band, where the two surfaces' difference takes the field's gap beyond it.
+      EXPECT_GT(m.gap, options.alarm_distance - 0.1e-3) << "segment " << m.segment << " at " << m.parameter;
+      ++beyond;
+      continue;
+    }
+    if (f->normal.dot(m.normal) < std::cos(0.5)) continue;  // another wall of the mesh's (a second local minimum)
+    ++matched;
+    worst_gap = std::max(worst_gap, std::abs(f->gap - m.gap));
+    gaps.push_back(std::abs(f->gap - m.gap));
+    worst_angle = std::max(worst_angle, std::acos(std::min(1.0, f->normal.dot(m.normal))));
+  }
+  std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+  std::printf(
+      "%zu mesh candidates: %d matched, gap within %.1f um (median %.1f um), normal within %.3f rad; %d at "
+      "the band's edge\n",
+      from_mesh.size(), matched, 1e6 * worst_gap, 1e6 * gaps[gaps.size() / 2], worst_angle, beyond);
+  // Measured: 299 of 305 matched, gaps within 81.7 um (median 15.3 um; the largest in the petrous bend, where the
+  // mesh's chords cut deepest), normals within 0.33 rad (the facets' own tilt near the genu, 0.5 mm voxels on a 2 mm
+  // radius); 5 at the band's edge.
+  EXPECT_GT(matched, 290);
+  EXPECT_LT(gaps[gaps.size() / 2], 20e-6);
+  EXPECT_LT(worst_gap, 0.1e-3);
+  EXPECT_LT(worst_angle, 0.4);
 }
 
 // A magnet tip retracted to the entry port while the field turns into the floor (a soak episode's inputs, seed

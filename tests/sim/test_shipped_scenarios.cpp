@@ -87,19 +87,22 @@ Expected expected(const std::string& scene) {
   return {0.0, 0.0, 0.0};
 }
 
+// The run of `scene` (its walls labelled `walls` in the report) held to `e`.
+void expect_within(const std::string& scene, const char* walls, const Outcome& o, const Expected& e) {
+  std::printf("%s (%s): target first reached at %.2f s, worst surface gap %.3f radii, max contact force %.4f N\n",
+              scene.c_str(), walls, o.first_reached, o.worst_gap, o.max_contact_force);
+  EXPECT_TRUE(o.finished);
+  EXPECT_TRUE(o.reached) << scene << ": the tip is not in the target at the end";
+  EXPECT_GT(o.first_reached, 0.0);
+  EXPECT_LT(o.first_reached, e.latest_reach) << scene;
+  EXPECT_GT(o.worst_gap, e.deepest_gap) << scene;
+  EXPECT_LT(o.max_contact_force, e.max_force) << scene;
+}
+
 class ShippedScenario : public testing::TestWithParam<std::string> {};
 
 TEST_P(ShippedScenario, AchievesItsTaskInsideTheAnatomy) {
-  const Outcome o = replay(GetParam());
-  std::printf("%s: target first reached at %.2f s, worst surface gap %.3f radii, max contact force %.4f N\n",
-              GetParam().c_str(), o.first_reached, o.worst_gap, o.max_contact_force);
-  const Expected e = expected(GetParam());
-  EXPECT_TRUE(o.finished);
-  EXPECT_TRUE(o.reached) << GetParam() << ": the tip is not in the target at the end";
-  EXPECT_GT(o.first_reached, 0.0);
-  EXPECT_LT(o.first_reached, e.latest_reach) << GetParam();
-  EXPECT_GT(o.worst_gap, e.deepest_gap) << GetParam();
-  EXPECT_LT(o.max_contact_force, e.max_force) << GetParam();
+  expect_within(GetParam(), "the scene's walls", replay(GetParam()), expected(GetParam()));
 }
 
 std::string scene_name(const testing::TestParamInfo<std::string>& p) { return p.param.substr(0, p.param.find('.')); }
@@ -128,18 +131,7 @@ Expected mesh_expected(const std::string& scene) {
 class MeshWallsScenario : public testing::TestWithParam<std::string> {};
 
 TEST_P(MeshWallsScenario, AchievesItsTaskInsideTheAnatomy) {
-  const Outcome o = replay(GetParam(), ContactSpec::Walls::mesh);
-  std::printf(
-      "%s (mesh walls): target first reached at %.2f s, worst surface gap %.3f radii, max contact force "
-      "%.4f N\n",
-      GetParam().c_str(), o.first_reached, o.worst_gap, o.max_contact_force);
-  const Expected e = mesh_expected(GetParam());
-  EXPECT_TRUE(o.finished);
-  EXPECT_TRUE(o.reached) << GetParam() << ": the tip is not in the target at the end";
-  EXPECT_GT(o.first_reached, 0.0);
-  EXPECT_LT(o.first_reached, e.latest_reach) << GetParam();
-  EXPECT_GT(o.worst_gap, e.deepest_gap) << GetParam();
-  EXPECT_LT(o.max_contact_force, e.max_force) << GetParam();
+  expect_within(GetParam(), "mesh walls", replay(GetParam(), ContactSpec::Walls::mesh), mesh_expected(GetParam()));
 }
 
 INSTANTIATE_TEST_SUITE_P(Vessels, MeshWallsScenario,
