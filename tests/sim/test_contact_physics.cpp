@@ -242,6 +242,28 @@ TEST(ContactPhysics, ADistanceFieldNeedsAGeneratedVessel) {
   }
 }
 
+// An anatomy made once for many simulations keeps its default band: probes that reach farther (a 3 mm alarm
+// distance in the ICA) are refused with the key named, instead of reading the band's background as a distance.
+TEST(ContactPhysics, ADistanceFieldNarrowerThanTheProbesReachIsRefused) {
+  Scene scene = shipped_scene("ica_aneurysm_medium.yaml");
+  ASSERT_EQ(scene.contact.walls, ContactSpec::Walls::distance_field);
+  scene.contact.alarm_distance = 3e-3;
+  const anatomy::Anatomy given = anatomy::generate("ica_aneurysm");
+  ASSERT_NE(given.field, nullptr);
+  EXPECT_DOUBLE_EQ(given.field->band(), anatomy::default_field_band("ica_aneurysm"));
+  try {
+    Simulation sim(scene, InputSchedule::constant(Eigen::Vector3d::Zero()), &given);
+    ADD_FAILURE() << "accepted probes beyond the field's band";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "contact.walls");
+    EXPECT_NE(std::string(e.what()).find("the probes reach"), std::string::npos) << e.what();
+  }
+  // Generated for the scene itself, the band is widened to the reach.
+  Simulation own(scene, InputSchedule::constant(Eigen::Vector3d::Zero()));
+  own.step();
+  EXPECT_GT(own.time(), 0.0);
+}
+
 // The ICA's sampled distance against the mesh polygonised from the same samples: 2 mm pieces of a 0.35 mm wire
 // along the centerline, offset towards the wall so that their surface is 0.05-0.45 mm from it, probed every radius
 // with the scene's alarm distance. Every probe that the mesh gives a candidate gets one from the field, with the

@@ -148,6 +148,14 @@ double default_voxel_size(const std::string& name) {
   throw std::invalid_argument("unknown anatomy '" + name + "'");
 }
 
+double default_field_band(const std::string& name) {
+  // The probes' reach: the rod's radius plus the alarm distance ahead (1 mm by default), two radii behind.
+  if (name == "aortic_arch") return 3 * mm;     // catheters of up to 2 mm radius, or an alarm of up to 2.3 mm
+  if (name == "ica_aneurysm") return 1.5 * mm;  // guidewires of up to 0.5 mm radius at the default alarm
+  if (name == "planar_calibration" || name == "planar_vasculature" || name == "planar_freeform") return 0.0;
+  throw std::invalid_argument("unknown anatomy '" + name + "'");
+}
+
 Anatomy generate(const std::string& name, const GeneratorOptions& options) {
   return generate(name, options, Dimensions{});
 }
@@ -318,7 +326,8 @@ Anatomy aortic_arch(const GeneratorOptions& options, const Dimensions& d) {
   const ImplicitPtr lumen =
       smooth_union({aorta_shape, tube(bca, TubeEnd::round), tube(lcc, TubeEnd::round), tube(lsa, TubeEnd::round)},
                    3 * mm * d.radius_scale);
-  PolygonisedWall wall = polygonise_wall(*lumen, {voxel(options, a.name), options.field_band});
+  PolygonisedWall wall =
+      polygonise_wall(*lumen, {voxel(options, a.name), std::max(options.field_band, default_field_band(a.name))});
   a.mesh = std::move(wall.mesh);
   a.field = std::move(wall.field);
   a.centerlines = {aorta, bca, lcc, lsa};
@@ -355,7 +364,8 @@ Anatomy ica_aneurysm(const GeneratorOptions& options, const Dimensions& d) {
   const double vessel_radius = ica.radii()[apex];
   const Eigen::Vector3d sac_centre = ica.points()[apex] + Eigen::Vector3d::UnitY() * (sac_radius + 0.5 * vessel_radius);
   const ImplicitPtr lumen = smooth_union({tube(ica), sphere(sac_centre, sac_radius)}, 1 * mm * d.radius_scale);
-  PolygonisedWall wall = polygonise_wall(*lumen, {voxel(options, a.name), options.field_band});
+  PolygonisedWall wall =
+      polygonise_wall(*lumen, {voxel(options, a.name), std::max(options.field_band, default_field_band(a.name))});
   a.mesh = std::move(wall.mesh);
   a.field = std::move(wall.field);
   a.centerlines = {ica};

@@ -51,7 +51,8 @@ struct Anatomy {
   std::vector<Centerline> centerlines;  // first: the path from the entry; then the branches
   Pose entry;                           // inside the lumen; local +x is the insertion direction
   std::vector<Target> targets;
-  // The lumen's signed distance on a band around the wall (vessels generated with GeneratorOptions::field_band).
+  // The vessels' (aortic_arch, ica_aneurysm) lumen as a signed distance on a band around the wall; none for the
+  // planar phantoms, whose walls are exact polygons.
   std::shared_ptr<const WallField> field;
 
   const Centerline& centerline(const std::string& name) const;  // throws std::out_of_range
@@ -60,9 +61,11 @@ struct Anatomy {
 
 struct GeneratorOptions {
   double voxel_size = 0.0;  // m; 0: the anatomy's default (see default_voxel_size)
-  // m; > 0: the vessels (aortic_arch, ica_aneurysm) also keep their signed distance on a band this wide.
+  // m; the vessels keep their signed distance on a band at least this wide on each side of the wall, and at
+  // least default_field_band (enough for the probes of the shipped instruments at the default alarm distance).
   double field_band = 0.0;
 };
+double default_field_band(const std::string& name);  // m; 0 for an anatomy without a field
 
 // Names accepted by generate(): planar_calibration, planar_vasculature, planar_freeform, aortic_arch,
 // ica_aneurysm.

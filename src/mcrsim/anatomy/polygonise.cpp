@@ -153,7 +153,7 @@ PolygonisedWall polygonise_wall(const Implicit& shape, const PolygoniseOptions& 
   // 5. Triangles as volumeToMesh winds them, counter-clockwise seen from the negative side (the free
   //    space); quads split along the shorter diagonal.
   PolygonisedWall wall;
-  if (options.field_band > 0.0) wall.field = std::make_shared<GridField>(grid, h, band - 2.0 * h);
+  if (options.field_band > 0.0) wall.field = std::make_shared<GridField>(grid, h, options.field_band);
   TriangleMesh& mesh = wall.mesh;
   mesh.vertices.reserve(points.size());
   for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());

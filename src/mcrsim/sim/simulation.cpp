@@ -28,6 +28,17 @@ constexpr double kUnresolvedPenetration = 0.2;  // of the radius, met by the las
 // needed no further halving; then one level fewer is tried.
 constexpr int kCalmStepsBeforeCoarser = 3;
 
+// How far from the rod's axis its contact probes look: its radius plus the alarm and contact distances ahead, two
+// radii behind a wall (RodContactSettings::max_penetration below).
+double probe_reach(const Scene& scene, const Rod& rod) {
+  double reach = 0.0;
+  for (const ElementProperties& e : rod.elements) {
+    reach =
+        std::max({reach, e.outer_radius + scene.contact.alarm_distance + scene.contact.distance, 2.0 * e.outer_radius});
+  }
+  return reach;
+}
+
 std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& rod,
                                                const std::optional<anatomy::Anatomy>& generated,
                                                std::vector<EnvironmentMeshReport>& reports) {
@@ -62,6 +73,15 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
                        "distance_field needs the task's generated vessel (aortic_arch or ica_aneurysm) as the only "
                        "environment");
     }
+    // A given anatomy (made once for many simulations) holds its default band.
+    const double reach = probe_reach(scene, rod);
+    if (generated->field->band() < reach) {
+      std::ostringstream s;
+      s << "distance_field: the anatomy's field covers " << generated->field->band() << " m on each side of the wall, "
+        << "the probes reach " << reach << " m (the rod's radius plus contact.alarm_distance and contact.distance, "
+        << "or two radii); use walls: mesh or a smaller alarm distance";
+      throw InputError(scene.file.string(), "contact.walls", s.str());
+    }
     field = generated->field;
   }
   return std::make_unique<RodContactSolver>(CollisionMesh(std::move(environment.mesh)), settings, std::move(field));
@@ -77,19 +97,8 @@ Simulation::Simulation(const Scene& scene, InputSchedule inputs, const anatomy::
   std::optional<anatomy::Anatomy> generated;
   if (!scene_.anatomy.empty()) {
     anatomy::GeneratorOptions options;
-    // The walls' distance on a band that holds every probe's reach (the alarm distance ahead, two radii behind).
-    if (scene_.contact.walls == ContactSpec::Walls::distance_field) {
-      double reach = 0.0;
-      for (const ElementProperties& e : rod_.elements) {
-        reach = std::max(
-            {reach, e.outer_radius + scene_.contact.alarm_distance + scene_.contact.distance, 2.0 * e.outer_radius});
-      }
-      options.field_band = reach;
-    }
-    // A given anatomy serves unless the probes need a field it lacks (or one too narrow for them).
-    const bool given_serves =
-        given != nullptr && (options.field_band == 0.0 || (given->field && given->field->band() >= options.field_band));
-    generated = given_serves ? *given : anatomy::generate(scene_.anatomy, options);
+    if (scene_.contact.walls == ContactSpec::Walls::distance_field) options.field_band = probe_reach(scene_, rod_);
+    generated = given != nullptr ? *given : anatomy::generate(scene_.anatomy, options);
     if (!scene_.base_given) scene_.instrument.base = generated->entry;
     if (!scene_.target.empty()) {
       try {
