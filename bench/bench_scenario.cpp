@@ -24,7 +24,8 @@ namespace {
 
 std::filesystem::path scenes() { return std::filesystem::path(__FILE__).parent_path().parent_path() / "scenes"; }
 
-// The scene replayed to `warm_up` seconds; the steps after it run on the inputs' held last row or beyond.
+// The scene replayed to `warm_up` seconds, its probes on `walls` (the mesh unless told otherwise, also where the
+// scene itself queries a distance field); the steps after it run on the inputs' held last row or beyond.
 std::unique_ptr<mcrsim::Simulation> warmed(const std::string& file, double warm_up,
                                            mcrsim::ContactSpec::Walls walls = mcrsim::ContactSpec::Walls::mesh) {
   mcrsim::Scene scene = mcrsim::load_scene(scenes() / file);
@@ -74,11 +75,11 @@ void step_scenario(benchmark::State& state, const std::string& file, double warm
 void BM_StepPlanarVasculature(benchmark::State& state) { step_scenario(state, "planar_vasculature.yaml", 8.0); }
 BENCHMARK(BM_StepPlanarVasculature)->Unit(benchmark::kMicrosecond)->Iterations(200);
 
-// Aortic arch, medium tip: over the arch and into the BCA (from t = 14 s).
+// Aortic arch, medium tip: over the arch and into the BCA (from t = 14 s), probes on the mesh.
 void BM_StepAorticArch(benchmark::State& state) { step_scenario(state, "aortic_arch_medium.yaml", 14.0); }
 BENCHMARK(BM_StepAorticArch)->Unit(benchmark::kMicrosecond)->Iterations(200);
 
-// ICA, medium tip: in the siphon (from t = 12 s).
+// ICA, medium tip: in the siphon (from t = 12 s), probes on the mesh.
 void BM_StepCarotidSiphon(benchmark::State& state) { step_scenario(state, "ica_aneurysm_medium.yaml", 12.0); }
 BENCHMARK(BM_StepCarotidSiphon)->Unit(benchmark::kMicrosecond)->Iterations(400);
 

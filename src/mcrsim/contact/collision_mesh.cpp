@@ -94,8 +94,9 @@ CollisionMesh::CollisionMesh(TriangleMesh mesh) : mesh_(std::move(mesh)) {
       bounds_.grow(corner[k]);
     }
     corners_[t] = {corner[0], corner[1], corner[2]};
-    face_normals_[t] = normalized_or((corner[1] - corner[0]).cross(corner[2] - corner[0]), Eigen::Vector3d::UnitZ());
-    plane_normals_[t] = normalized_or((corner[1] - corner[0]).cross(corner[2] - corner[0]), Eigen::Vector3d::Zero());
+    const Eigen::Vector3d area_normal = (corner[1] - corner[0]).cross(corner[2] - corner[0]);
+    face_normals_[t] = normalized_or(area_normal, Eigen::Vector3d::UnitZ());
+    plane_normals_[t] = normalized_or(area_normal, Eigen::Vector3d::Zero());
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d e1 = corner[(k + 1) % 3] - corner[k], e2 = corner[(k + 2) % 3] - corner[k];
       const double angle = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
@@ -155,11 +156,26 @@ ClosestPoint CollisionMesh::closest_point(const Eigen::Vector3d& p, double max_d
   return result;
 }
 
+ProbeReach probe_reach(double radius, const ProximityOptions& options) {
+  return {radius + options.alarm_distance, options.max_penetration < 0.0 ? radius : options.max_penetration};
+}
+
+SegmentProbes segment_probes(std::span<const RodSegment> segments, std::size_t i, const ProximityOptions& options) {
+  const double spacing =
+      options.max_sample_spacing > 0.0 ? options.max_sample_spacing : std::numeric_limits<double>::infinity();
+  const RodSegment& s = segments[i];
+  SegmentProbes probes;
+  // The slack keeps a length that is a whole number of spacings from gaining a piece to rounding.
+  probes.pieces = std::max(1, static_cast<int>(std::ceil((s.end - s.start).norm() / spacing * (1.0 - 1e-12))));
+  const bool joined = i + 1 < segments.size() && segments[i + 1].start == s.end;
+  probes.last = joined ? probes.pieces - 1 : probes.pieces;
+  return probes;
+}
+
 MCRSIM_KERNEL void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, double parameter, double radius,
                                         const ProximityOptions& options, std::span<const int> nearby,
                                         std::vector<Reached>& reached, std::vector<ContactCandidate>& out) const {
-  const double front = radius + options.alarm_distance;
-  const double behind = options.max_penetration < 0.0 ? radius : options.max_penetration;
+  const auto [front, behind] = probe_reach(radius, options);
   const double reach = std::max(front, behind);
   const std::size_t first_of_probe = out.size();
   // 1. The closest point of every triangle within reach.
@@ -226,8 +242,6 @@ MCRSIM_KERNEL void CollisionMesh::probe(const Eigen::Vector3d& p, int segment, d
 MCRSIM_KERNEL void CollisionMesh::proximity(std::span<const RodSegment> segments, const ProximityOptions& options,
                                             std::vector<ContactCandidate>& out) const {
   out.clear();
-  const double spacing =
-      options.max_sample_spacing > 0.0 ? options.max_sample_spacing : std::numeric_limits<double>::infinity();
   // One tree query per run of a few probes gathers the triangles they can reach: a query per segment would,
   // for a long element lying across a vessel, gather a box of wall far larger than the probes' reach.
   constexpr int kProbesPerQuery = 8;
@@ -235,14 +249,10 @@ MCRSIM_KERNEL void CollisionMesh::proximity(std::span<const RodSegment> segments
   thread_local std::vector<Reached> reached;
   for (std::size_t i = 0; i < segments.size(); ++i) {
     const RodSegment& s = segments[i];
-    const double reach =
-        std::max(s.radius + options.alarm_distance, options.max_penetration < 0.0 ? s.radius : options.max_penetration);
-    const double length = (s.end - s.start).norm();
-    // The slack keeps a length that is a whole number of spacings from gaining a piece to rounding.
-    const int pieces = std::max(1, static_cast<int>(std::ceil(length / spacing * (1.0 - 1e-12))));
-    const bool joined = i + 1 < segments.size() && segments[i + 1].start == s.end;
-    const int last = joined ? pieces - 1 : pieces;  // a shared node is probed by the next segment
-    const auto at = [&](int k) { return static_cast<double>(k) / static_cast<double>(pieces); };
+    const double reach = probe_reach(s.radius, options).reach();
+    const SegmentProbes probes = segment_probes(segments, i, options);
+    const int last = probes.last;
+    const auto at = [&](int k) { return probes.at(k); };
     for (int first = 0; first <= last; first += kProbesPerQuery) {
       const int end = std::min(last, first + kProbesPerQuery - 1);
       Aabb box;

@@ -3,6 +3,7 @@
 // instrument moves in: closest points with the side known, and rod-capsule contact candidates.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <limits>
 #include <span>
@@ -47,6 +48,24 @@ struct ProximityOptions {
   // lying on the far side of a thin wall, m. Negative: use the segment's radius.
   double max_penetration = -1.0;
 };
+
+// How far from a probe of the axis of a segment of `radius` walls are reported: up to `front` on the free side (the
+// radius plus the alarm distance), up to `behind` a wall (ProximityOptions::max_penetration).
+struct ProbeReach {
+  double front = 0.0;
+  double behind = 0.0;
+  double reach() const { return std::max(front, behind); }
+};
+ProbeReach probe_reach(double radius, const ProximityOptions& options);
+
+// Where segment i of `segments` is probed: at parameters k / pieces for k = 0 .. last, no farther apart than
+// ProximityOptions::max_sample_spacing; a node shared with the next segment (its start) is left to that segment.
+struct SegmentProbes {
+  int pieces = 1;
+  int last = 1;
+  double at(int k) const { return static_cast<double>(k) / static_cast<double>(pieces); }
+};
+SegmentProbes segment_probes(std::span<const RodSegment> segments, std::size_t i, const ProximityOptions& options);
 
 struct ContactCandidate {
   int segment = -1;                                      // index into the segment list

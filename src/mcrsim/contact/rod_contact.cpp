@@ -21,6 +21,14 @@ constexpr double kCrossingTolerance = 0.75;    // of the radius: how far behind 
 constexpr double kRegularisation = 1e-6;       // each contact's added compliance, relative to its own
 }  // namespace
 
+ProximityOptions probe_options(const RodContactSettings& settings) {
+  ProximityOptions options;
+  options.alarm_distance = settings.alarm_distance + settings.distance;
+  options.max_sample_spacing = settings.sample_spacing;
+  options.max_penetration = settings.max_penetration;
+  return options;
+}
+
 RodContactSolver::RodContactSolver(CollisionMesh mesh, RodContactSettings settings,
                                    std::shared_ptr<const WallField> field)
     : mesh_(std::move(mesh)), settings_(settings), field_(std::move(field)) {
@@ -115,10 +123,7 @@ void RodContactSolver::detect(const Rod& rod, const RodState& state, bool first_
     segments_.push_back({state.position[u], state.position[u + 1], rod.elements[u].outer_radius});
     probed_.push_back(e);
   }
-  ProximityOptions options;
-  options.alarm_distance = settings_.alarm_distance + settings_.distance;
-  options.max_sample_spacing = settings_.sample_spacing;
-  options.max_penetration = settings_.max_penetration;
+  const ProximityOptions options = probe_options(settings_);
   if (field_) {
     field_proximity(*field_, segments_, options, candidates_);
   } else {

@@ -45,6 +45,9 @@ struct RodContactSettings {
   double sheath_radius = 0.0;
 };
 
+// What the probes of the rod's axis look for under `settings` (the alarm distance counted from the contact distance).
+ProximityOptions probe_options(const RodContactSettings& settings);
+
 struct RodContact {
   int segment = 0;                                   // element (nodes segment, segment + 1)
   double parameter = 0;                              // along the element

@@ -28,27 +28,19 @@ constexpr double kUnresolvedPenetration = 0.2;  // of the radius, met by the las
 // needed no further halving; then one level fewer is tried.
 constexpr int kCalmStepsBeforeCoarser = 3;
 
-// How far from the rod's axis its contact probes look: its radius plus the alarm and contact distances ahead, two
-// radii behind a wall (RodContactSettings::max_penetration below).
-double probe_reach(const Scene& scene, const Rod& rod) {
-  double reach = 0.0;
-  for (const ElementProperties& e : rod.elements) {
-    reach =
-        std::max({reach, e.outer_radius + scene.contact.alarm_distance + scene.contact.distance, 2.0 * e.outer_radius});
-  }
-  return reach;
+double smallest_radius(const Rod& rod) {
+  double radius = 1.0;
+  for (const ElementProperties& e : rod.elements) radius = std::min(radius, e.outer_radius);
+  return radius;
 }
 
-std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& rod,
-                                               const std::optional<anatomy::Anatomy>& generated,
-                                               std::vector<EnvironmentMeshReport>& reports) {
-  if (scene.environment.empty()) return nullptr;
+// The contact settings of the scene's rod.
+RodContactSettings contact_settings(const Scene& scene, const Rod& rod) {
   RodContactSettings settings;
   settings.friction = scene.contact.friction;
   settings.distance = scene.contact.distance;
   settings.alarm_distance = scene.contact.alarm_distance;
-  double radius = 1.0;
-  for (const ElementProperties& e : rod.elements) radius = std::min(radius, e.outer_radius);
+  const double radius = smallest_radius(rod);
   settings.sample_spacing = std::max(radius, 2e-4);  // a probe every rod radius, so curved walls are seen
   // An axis up to two radii behind a wall still counts as in it (a thin guidewire only queries nearby walls):
   // deeper free motions are redone in smaller steps by the swept check and the last-pass rule. (Three radii let
@@ -59,10 +51,26 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
     settings.port_axis = scene.instrument.base.orientation * Eigen::Vector3d::UnitX();
     settings.sheath_radius = -1.0;  // the entry's lumen: the distance from the port to the nearest wall
   }
+  return settings;
+}
+
+// How far from the rod's axis its contact probes look, ahead of a wall or behind it.
+double probe_reach(const RodContactSettings& settings, const Rod& rod) {
+  const ProximityOptions options = probe_options(settings);
+  double reach = 0.0;
+  for (const ElementProperties& e : rod.elements) reach = std::max(reach, probe_reach(e.outer_radius, options).reach());
+  return reach;
+}
+
+std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& rod,
+                                               const std::optional<anatomy::Anatomy>& generated,
+                                               std::vector<EnvironmentMeshReport>& reports) {
+  if (scene.environment.empty()) return nullptr;
+  const RodContactSettings settings = contact_settings(scene, rod);
   // The meshes are checked against the entry as they load (scale, pose, flip_normals: see environment_check.hpp).
   CheckedEnvironment environment =
       checked_environment_mesh(scene, scene.instrument.base, scene.instrument.insertion.value_or(rod.total_length()),
-                               radius, generated ? &*generated : nullptr);
+                               smallest_radius(rod), generated ? &*generated : nullptr);
   reports = std::move(environment.reports);
   std::shared_ptr<const WallField> field;
   if (scene.contact.walls == ContactSpec::Walls::distance_field) {
@@ -74,12 +82,12 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
                        "environment");
     }
     // A given anatomy (made once for many simulations) holds its default band.
-    const double reach = probe_reach(scene, rod);
+    const double reach = probe_reach(settings, rod);
     if (generated->field->band() < reach) {
       std::ostringstream s;
       s << "distance_field: the anatomy's field covers " << generated->field->band() << " m on each side of the wall, "
         << "the probes reach " << reach << " m (the rod's radius plus contact.alarm_distance and contact.distance, "
-        << "or two radii); use walls: mesh or a smaller alarm distance";
+        << "or the depth behind a wall they look); use walls: mesh or a smaller alarm distance";
       throw InputError(scene.file.string(), "contact.walls", s.str());
     }
     field = generated->field;
@@ -97,7 +105,8 @@ Simulation::Simulation(const Scene& scene, InputSchedule inputs, const anatomy::
   std::optional<anatomy::Anatomy> generated;
   if (!scene_.anatomy.empty()) {
     anatomy::GeneratorOptions options;
-    if (scene_.contact.walls == ContactSpec::Walls::distance_field) options.field_band = probe_reach(scene_, rod_);
+    if (scene_.contact.walls == ContactSpec::Walls::distance_field)
+      options.field_band = probe_reach(contact_settings(scene_, rod_), rod_);
     generated = given != nullptr ? *given : anatomy::generate(scene_.anatomy, options);
     if (!scene_.base_given) scene_.instrument.base = generated->entry;
     if (!scene_.target.empty()) {
