@@ -26,8 +26,9 @@ void initialise_openvdb() {
 
 int floor_to_block(double index) { return static_cast<int>(std::floor(index / kBlock)) * kBlock; }
 
-// The sampled values between voxel centres: trilinear, its gradient that of the interpolant. Reads go through an
-// accessor of their own, so that threads may sample one field together.
+// The sampled values between voxel centres: trilinear, its gradient that of the interpolant. Each sample reads
+// through an accessor of its own, so that threads may sample one field together; an unregistered one, since the
+// tree never changes once built (a registered accessor enters and leaves the tree's locked table each time).
 class GridField final : public WallField {
  public:
   GridField(openvdb::FloatGrid::ConstPtr grid, double voxel, double band)
@@ -39,14 +40,15 @@ class GridField final : public WallField {
     const Eigen::Vector3d f = u - base;
     if (!base.allFinite() || base.cwiseAbs().maxCoeff() > 1e9) return false;
     const openvdb::Coord origin(static_cast<int>(base.x()), static_cast<int>(base.y()), static_cast<int>(base.z()));
-    auto accessor = grid_->getConstAccessor();
+    const auto accessor = grid_->getConstUnsafeAccessor();
     double c[2][2][2];
     for (int i = 0; i < 2; ++i) {
       for (int j = 0; j < 2; ++j) {
         for (int k = 0; k < 2; ++k) {
-          const openvdb::Coord ijk = origin.offsetBy(i, j, k);
-          if (!accessor.isValueOn(ijk)) return false;  // outside the band: the background is no distance
-          c[i][j][k] = accessor.getValue(ijk);
+          float v = 0.0F;
+          // Outside the band the background is no distance.
+          if (!accessor.probeValue(origin.offsetBy(i, j, k), v)) return false;
+          c[i][j][k] = v;
         }
       }
     }
