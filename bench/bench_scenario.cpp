@@ -108,6 +108,19 @@ void BM_StepSharedAorta(benchmark::State& state) {
 }
 BENCHMARK(BM_StepSharedAorta)->Unit(benchmark::kMicrosecond)->Iterations(1500);
 
+// The same run with the probes on the mesh file's sampled signed distance (contact.walls: distance_field).
+void BM_StepSharedAortaField(benchmark::State& state) {
+  const auto mesh = shared_meshes() / "J2-Naviworks.stl";
+  if (!std::filesystem::exists(mesh))
+    return state.SkipWithError(("needs " + mesh.string() + " (../shared is absent)").c_str());
+  const auto sim =
+      warmed_text("shared_aorta_field",
+                  mcrsim::test::shared_aorta_scene(mesh.string(), "aa_medium") + "contact: {walls: distance_field}\n",
+                  mcrsim::test::shared_aorta_inputs(), 0.0);
+  time_steps(state, sim.get());
+}
+BENCHMARK(BM_StepSharedAortaField)->Unit(benchmark::kMicrosecond)->Iterations(1500);
+
 // The shared planar phantom (flat_model_circles.stl, closed by the generated plate's floor and lid), the
 // validation instrument inserted at 4 mm/s and steered by 20 mT sweeping +-60 deg at 0.1 Hz, as in the shared
 // planar contact test: the whole 30 s run among the posts.

@@ -125,6 +125,38 @@ TEST(ClosestPoint, TubeLumenIsPositiveAndWallDistanceExact) {
   }
 }
 
+// An open tube's rims are its open boundary: a point beyond an end has its closest point on a rim edge or vertex;
+// a point in the lumen or behind the wall, within the tube's length, has it on a face or an inner edge.
+TEST(ClosestPoint, AnOpenTubesRimsAreItsOpenBoundary) {
+  const int sides = 8;
+  const double radius = 0.004, length = 0.03;
+  const CollisionMesh mesh(test::make_tube(radius, length, sides, 6));
+  int open = 0, closed = 0;
+  for (int i = 0; i < 4 * sides; ++i) {
+    const double a = 2.0 * std::numbers::pi * (i + 0.3) / (4 * sides);  // faces' middles and their edges
+    for (double rho : {0.001, 0.0035, 0.005}) {
+      for (double z : {-0.002, 0.001, 0.015, 0.029, 0.0325}) {
+        const ClosestPoint c = mesh.closest_point(Eigen::Vector3d(rho * std::cos(a), rho * std::sin(a), z));
+        ASSERT_TRUE(c.found);
+        const bool beyond = z < 0.0 || z > length;
+        EXPECT_EQ(mesh.on_open_boundary(c.triangle, c.feature, c.feature_index), beyond)
+            << "rho " << rho << " z " << z << " feature " << static_cast<int>(c.feature);
+        (beyond ? open : closed) += 1;
+      }
+    }
+  }
+  EXPECT_EQ(open, 2 * 3 * 4 * sides);
+  EXPECT_EQ(closed, 3 * 3 * 4 * sides);
+  // Every edge of a closed surface has two triangles.
+  const CollisionMesh box(test::make_box(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()));
+  for (int t = 0; t < 12; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_FALSE(box.on_open_boundary(t, MeshFeature::edge, k));
+      EXPECT_FALSE(box.on_open_boundary(t, MeshFeature::vertex, k));
+    }
+  }
+}
+
 void expect_matches_brute_force(const TriangleMesh& m, int queries, unsigned seed) {
   const CollisionMesh mesh(m);
   std::mt19937 rng(seed);

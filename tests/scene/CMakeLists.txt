@@ -1,2 +1,2 @@
 mcrsim_add_test(test_scene SOURCES test_scene.cpp test_presets.cpp DEPS mcrsim_scene)
-mcrsim_add_test(test_environment_check SOURCES test_environment_check.cpp DEPS mcrsim_scene)
+mcrsim_add_test(test_environment_check SOURCES test_environment_check.cpp test_mesh_wall_field.cpp DEPS mcrsim_scene)

@@ -228,9 +228,9 @@ InputSchedule soak_inputs(const std::string& file_name, const char* rows) {
   return InputSchedule::load(path);
 }
 
-// Probes on a distance field need a generated vessel alone: a planar phantom (floor and lid within one probe's
-// reach) with contact.walls: distance_field is refused with the key named, before any step.
-TEST(ContactPhysics, ADistanceFieldNeedsAGeneratedVessel) {
+// Probes on a distance field need one vessel alone (a generated one, or one mesh file): a planar phantom (floor and
+// lid within one probe's reach) with contact.walls: distance_field is refused with the key named, before any step.
+TEST(ContactPhysics, ADistanceFieldNeedsOneVessel) {
   Scene scene = shipped_scene("planar_vasculature.yaml");
   scene.contact.walls = ContactSpec::Walls::distance_field;
   try {
@@ -238,7 +238,7 @@ TEST(ContactPhysics, ADistanceFieldNeedsAGeneratedVessel) {
     ADD_FAILURE() << "accepted a distance field for a planar phantom";
   } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "contact.walls");
-    EXPECT_NE(std::string(e.what()).find("generated vessel"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("one vessel"), std::string::npos) << e.what();
   }
 }
 

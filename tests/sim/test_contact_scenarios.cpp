@@ -2,7 +2,9 @@
 // the shared real meshes (skipped, with a message, when ../shared is absent).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -10,8 +12,10 @@
 #include "shared_mesh_runs.hpp"
 #include "mcrsim/anatomy/anatomy.hpp"
 #include "mcrsim/contact/collision_mesh.hpp"
+#include "mcrsim/contact/field_proximity.hpp"
 #include "mcrsim/contact/mesh_io.hpp"
 #include "mcrsim/core/error.hpp"
+#include "mcrsim/scene/environment.hpp"
 #include "mcrsim/scene/scene.hpp"
 #include "mcrsim/sim/simulation.hpp"
 
@@ -156,6 +160,100 @@ TEST_P(SharedAorta, ThirtySecondInsertionStaysInTheLumen) {
 }
 
 INSTANTIATE_TEST_SUITE_P(TableOne, SharedAorta, testing::Values("aa_short", "aa_medium", "aa_long"));
+
+// The shared aorta's walls as a distance sampled from the mesh file (contact.walls: distance_field), against the
+// mesh's own probes: the medium catheter's inserted shapes every 50 steps of its 30 s insertion (mesh walls),
+// probed every radius with the scene's alarm distance. Every probe the mesh gives a candidate is given one by the
+// field, with the same gap and normal to within the voxel's rounding of the distance's creases at the mesh's edges
+// (its triangles are about 8 mm across). Then the same insertion on the field: in the lumen, ending where the mesh's
+// run ends.
+TEST(SharedAortaField, SeesTheWallsItsTrianglesDoAndKeepsTheCatheterInTheLumen) {
+  const std::string file = test::shared_data_dir() + "/meshes/J2-Naviworks.stl";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "needs " << file << " (../shared is absent)";
+  Scene scene = scene_from(test::shared_aorta_scene(file, "aa_medium"));
+  ASSERT_EQ(scene.contact.walls, ContactSpec::Walls::mesh);
+  MeshPlacement placement;
+  placement.scale = 0.001;
+  placement.flip_normals = true;
+  const CollisionMesh mesh(load_mesh(file, placement).mesh);
+  const double radius = 0.665e-3;
+  ProximityOptions options;
+  options.alarm_distance = scene.contact.alarm_distance;
+  options.max_sample_spacing = radius;
+  options.max_penetration = 2.0 * radius;
+  const auto field = mesh_wall_field(mesh, mesh_field_voxel(radius), probe_reach(radius, options).reach());
+
+  Simulation on_mesh(scene, InputSchedule::load(write_inputs("aorta_mesh", test::shared_aorta_inputs())));
+  std::vector<double> gaps;
+  double worst_gap = 0.0, worst_angle = 0.0;
+  int matched = 0, unmatched = 0, beyond = 0, other_wall = 0;
+  for (int k = 1; k <= 1500; ++k) {
+    on_mesh.step();
+    if (k % 50 != 0) continue;
+    const Rod& rod = on_mesh.rod();
+    const double outside = rod.total_length() - on_mesh.inserted_length();
+    std::vector<RodSegment> segments;
+    for (std::size_t e = 0; e + 1 < on_mesh.state().position.size(); ++e) {
+      if (rod.arc_length[e] <= outside) continue;  // the entry lies beyond the mesh's open end
+      segments.push_back({on_mesh.state().position[e], on_mesh.state().position[e + 1], radius});
+    }
+    std::vector<ContactCandidate> from_mesh, from_field;
+    mesh.proximity(segments, options, from_mesh);
+    field_proximity(*field, segments, options, from_field);
+    for (const ContactCandidate& m : from_mesh) {
+      const auto f = std::find_if(from_field.begin(), from_field.end(), [&](const ContactCandidate& c) {
+        return c.segment == m.segment && c.parameter == m.parameter;
+      });
+      if (f == from_field.end()) {
+        // Only at the edge of the alarm band, where the rounding takes the field's gap just beyond it.
+        (m.gap > options.alarm_distance - 0.1e-3 ? beyond : unmatched) += 1;
+        continue;
+      }
+      if (f->normal.dot(m.normal) < std::cos(0.5)) {  // another wall of the mesh's (a second local minimum)
+        ++other_wall;
+        continue;
+      }
+      ++matched;
+      gaps.push_back(std::abs(f->gap - m.gap));
+      worst_gap = std::max(worst_gap, gaps.back());
+      worst_angle = std::max(worst_angle, std::acos(std::min(1.0, f->normal.dot(m.normal))));
+    }
+  }
+  ASSERT_FALSE(gaps.empty());
+  std::sort(gaps.begin(), gaps.end());
+  const auto quantile = [&gaps](double q) {
+    return gaps[static_cast<std::size_t>(q * static_cast<double>(gaps.size() - 1))];
+  };
+  std::printf(
+      "shared aorta: %d mesh candidates matched by the field, gap within %.1f um (median %.2f um, 90 %% within %.1f "
+      "um), normal within %.3f rad; %d at the band's edge, %d a second wall of the mesh's, %d unmatched\n",
+      matched, 1e6 * worst_gap, 1e6 * quantile(0.5), 1e6 * quantile(0.9), worst_angle, beyond, other_wall, unmatched);
+  // Measured: 2,260 matched; gaps within 289 um, median 5.3 um, 90 % within 79 um; 17 at the band's edge. In front
+  // of a face the two agree to rounding; the differences are at the mesh's edges, where its faces turn by up to
+  // about 40 degrees (1,192 triangles) and the voxel (the catheter's radius) rounds the distance's crease.
+  EXPECT_EQ(unmatched, 0);
+  EXPECT_GT(matched, 2000);
+  EXPECT_LT(other_wall, 70);  // measured 59: where the mesh sees two walls near an edge, the field the nearer
+  EXPECT_LT(quantile(0.5), 6e-6);
+  EXPECT_LT(quantile(0.9), 90e-6);
+  EXPECT_LT(worst_gap, 0.32e-3);
+  EXPECT_LT(worst_angle, 0.5);
+
+  scene.contact.walls = ContactSpec::Walls::distance_field;
+  Simulation on_field(scene, InputSchedule::load(write_inputs("aorta_field", test::shared_aorta_inputs())));
+  double worst = 1e9;
+  for (int k = 0; k < 1500; ++k) {
+    on_field.step();
+    worst = std::min(worst, worst_surface_gap(on_field, mesh, radius));
+  }
+  const double apart = (on_field.state().position.back() - on_mesh.state().position.back()).norm();
+  std::printf("on the field: worst surface gap %.3f radii, tip %.3f mm from the mesh run's\n", worst, 1e3 * apart);
+  // Measured: worst surface gap -0.079 radii against the mesh (53 um: the rounded creases; on the mesh's own probes
+  // 0.000), the tips 0.18 mm apart.
+  EXPECT_GT(worst, -0.12);
+  EXPECT_NEAR(on_field.inserted_length(), 0.02 + 0.30, 1e-9);
+  EXPECT_LT(apart, 0.25e-3);
+}
 
 // The shared free-form phantom (obstacle walls, 200 mm, 4 mm high, z from 0 to 4 mm as stored) closed by the
 // generated plate's floor and lid (z = -2 and +2 mm): shifted down by 2 mm. The validation instrument is

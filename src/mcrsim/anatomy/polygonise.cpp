@@ -7,8 +7,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <mutex>
 #include <stdexcept>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "mcrsim/core/parallel_for.hpp"
 
 namespace mcrsim::anatomy {
 namespace {
@@ -78,12 +84,88 @@ class GridField final : public WallField {
   double band_;
 };
 
+// The narrow band |value| < band of `value` (a distance, or a bound of one growing by at most `slope` per metre),
+// sampled on voxels (i, j, k) * h within `bounds`, block by block: a block whose centre lies farther from the wall
+// than its half diagonal times the slope plus the band holds no band voxel. A value of NaN leaves its voxel out;
+// `value(p, limit)` may return infinity for a point farther than `limit` from every wall. The slabs of blocks along
+// x are sampled in parallel and written into the grid in order: the grid does not depend on the threads.
+openvdb::FloatGrid::Ptr sample_band(const BandValue& value, const Eigen::AlignedBox3d& bounds, double h, double band,
+                                    double slope) {
+  std::array<int, 3> lo{}, hi{};
+  for (int a = 0; a < 3; ++a) {
+    lo[static_cast<std::size_t>(a)] = floor_to_block((bounds.min()[a] - 2.0 * band) / h);
+    hi[static_cast<std::size_t>(a)] = floor_to_block((bounds.max()[a] + 2.0 * band) / h) + kBlock;
+  }
+  const auto tiny = static_cast<float>(1e-4 * h);
+  const double half_diagonal = std::sqrt(3.0) * 0.5 * kBlock * h;
+  const double block_limit = slope * half_diagonal + band, octant_limit = 0.5 * slope * half_diagonal + band;
+  using Voxel = std::pair<openvdb::Coord, float>;
+  const auto slabs = static_cast<std::size_t>((hi[0] - lo[0]) / kBlock);
+  std::vector<std::vector<Voxel>> sampled(slabs);
+  const auto sample_slab = [&](std::size_t slab) {
+    const int bi = lo[0] + static_cast<int>(slab) * kBlock;
+    std::vector<Voxel>& out = sampled[slab];
+    for (int bj = lo[1]; bj < hi[1]; bj += kBlock) {
+      for (int bk = lo[2]; bk < hi[2]; bk += kBlock) {
+        const Eigen::Vector3d centre =
+            (Eigen::Vector3d(bi, bj, bk) + Eigen::Vector3d::Constant(0.5 * (kBlock - 1))) * h;
+        if (std::abs(value(centre, block_limit)) > block_limit) continue;
+        // The same test on the eight octants of the block skips most of the voxels the wall misses.
+        for (int oct = 0; oct < 8; ++oct) {
+          const int oi = bi + (oct & 1) * kHalf, oj = bj + ((oct >> 1) & 1) * kHalf, ok = bk + ((oct >> 2) & 1) * kHalf;
+          const Eigen::Vector3d c = (Eigen::Vector3d(oi, oj, ok) + Eigen::Vector3d::Constant(0.5 * (kHalf - 1))) * h;
+          if (std::abs(value(c, octant_limit)) > octant_limit) continue;
+          for (int i = oi; i < oi + kHalf; ++i) {
+            for (int j = oj; j < oj + kHalf; ++j) {
+              for (int k = ok; k < ok + kHalf; ++k) {
+                float d = static_cast<float>(value(Eigen::Vector3d(i, j, k) * h, band));
+                if (!(std::abs(d) < band)) continue;
+                // A value of exactly zero puts the wall on a voxel, where the mesher would emit coincident
+                // vertices (zero-area triangles); moving it by 1e-4 voxel avoids that.
+                if (std::abs(d) < tiny) d = tiny;
+                out.emplace_back(openvdb::Coord(i, j, k), d);
+              }
+            }
+          }
+        }
+      }
+    }
+  };
+  parallel_for(slabs, static_cast<int>(std::max(1U, std::thread::hardware_concurrency())), sample_slab);
+
+  auto grid = openvdb::FloatGrid::create(static_cast<float>(band));
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
+  grid->setGridClass(openvdb::GRID_LEVEL_SET);
+  auto accessor = grid->getAccessor();
+  for (const std::vector<Voxel>& slab : sampled) {
+    for (const auto& [ijk, d] : slab) accessor.setValue(ijk, d);
+  }
+  return grid;
+}
+
+// The sampled band of a field kept for probes: a voxel beyond the band asked for, so that every point within it
+// has its eight voxels (and never less than the mesher's band).
+double sampled_band(double h, double field_band) {
+  return std::max(kBandVoxels * h, field_band > 0.0 ? field_band + 2.0 * h : 0.0);
+}
+
 }  // namespace
 
 TriangleMesh polygonise(const Implicit& shape, const PolygoniseOptions& options) {
   PolygoniseOptions mesh_only = options;
   mesh_only.field_band = 0.0;
   return polygonise_wall(shape, mesh_only).mesh;
+}
+
+std::shared_ptr<const WallField> sample_wall_field(const BandValue& distance, const Eigen::AlignedBox3d& bounds,
+                                                   double voxel, double band) {
+  if (!(voxel > 0.0)) throw std::invalid_argument("sample_wall_field: voxel size must be positive");
+  if (!(band > 0.0)) throw std::invalid_argument("sample_wall_field: the band must be positive");
+  if (bounds.isEmpty()) throw std::invalid_argument("sample_wall_field: the bounds are empty");
+  initialise_openvdb();
+  openvdb::FloatGrid::Ptr grid = sample_band(distance, bounds, voxel, sampled_band(voxel, band), 1.0);
+  if (grid->activeVoxelCount() == 0) throw std::invalid_argument("sample_wall_field: no wall in the bounds");
+  return std::make_shared<GridField>(grid, voxel, band);
 }
 
 PolygonisedWall polygonise_wall(const Implicit& shape, const PolygoniseOptions& options) {
@@ -94,51 +176,11 @@ PolygonisedWall polygonise_wall(const Implicit& shape, const PolygoniseOptions& 
   if (bounds.isEmpty()) throw std::invalid_argument("polygonise: the shape is empty");
   initialise_openvdb();
 
-  // 1. A level-set grid whose voxel (i, j, k) sits at (i, j, k) * h in metres. A field is sampled a voxel beyond
-  //    its band, so that every point within the band has its eight voxels.
-  const double band = std::max(kBandVoxels * h, options.field_band > 0.0 ? options.field_band + 2.0 * h : 0.0);
-  auto grid = openvdb::FloatGrid::create(static_cast<float>(band));
-  grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
-  grid->setGridClass(openvdb::GRID_LEVEL_SET);
-  auto accessor = grid->getAccessor();
-
-  // 2. Sample the narrow band |value| < band, block by block. A block whose centre lies farther from
-  //    the wall than its half diagonal plus the band holds no band voxel (value has gradient <= 1; the
-  //    factor 1.5 allows for the slowly varying tube radius).
-  std::array<int, 3> lo{}, hi{};
-  for (int a = 0; a < 3; ++a) {
-    lo[static_cast<std::size_t>(a)] = floor_to_block((bounds.min()[a] - 2.0 * band) / h);
-    hi[static_cast<std::size_t>(a)] = floor_to_block((bounds.max()[a] + 2.0 * band) / h) + kBlock;
-  }
-  const auto tiny = static_cast<float>(1e-4 * h);
-  const double half_diagonal = std::sqrt(3.0) * 0.5 * kBlock * h;
-  for (int bi = lo[0]; bi < hi[0]; bi += kBlock) {
-    for (int bj = lo[1]; bj < hi[1]; bj += kBlock) {
-      for (int bk = lo[2]; bk < hi[2]; bk += kBlock) {
-        const Eigen::Vector3d centre =
-            (Eigen::Vector3d(bi, bj, bk) + Eigen::Vector3d::Constant(0.5 * (kBlock - 1))) * h;
-        if (std::abs(shape.value(centre)) > 1.5 * half_diagonal + band) continue;
-        // The same test on the eight octants of the block skips most of the voxels the wall misses.
-        for (int oct = 0; oct < 8; ++oct) {
-          const int oi = bi + (oct & 1) * kHalf, oj = bj + ((oct >> 1) & 1) * kHalf, ok = bk + ((oct >> 2) & 1) * kHalf;
-          const Eigen::Vector3d c = (Eigen::Vector3d(oi, oj, ok) + Eigen::Vector3d::Constant(0.5 * (kHalf - 1))) * h;
-          if (std::abs(shape.value(c)) > 0.75 * half_diagonal + band) continue;
-          for (int i = oi; i < oi + kHalf; ++i) {
-            for (int j = oj; j < oj + kHalf; ++j) {
-              for (int k = ok; k < ok + kHalf; ++k) {
-                float d = static_cast<float>(shape.value(Eigen::Vector3d(i, j, k) * h));
-                if (!(std::abs(d) < band)) continue;
-                // A value of exactly zero puts the wall on a voxel, where the mesher would emit coincident
-                // vertices (zero-area triangles); moving it by 1e-4 voxel avoids that.
-                if (std::abs(d) < tiny) d = tiny;
-                accessor.setValue(openvdb::Coord(i, j, k), d);
-              }
-            }
-          }
-        }
-      }
-    }
-  }
+  // 1-2. A level-set grid whose voxel (i, j, k) sits at (i, j, k) * h in metres, sampled on the narrow band
+  //      (the factor 1.5 on the slope allows for the slowly varying tube radius).
+  const double band = sampled_band(h, options.field_band);
+  openvdb::FloatGrid::Ptr grid =
+      sample_band([&shape](const Eigen::Vector3d& p, double) { return shape.value(p); }, bounds, h, band, 1.5);
   if (grid->activeVoxelCount() == 0) throw std::invalid_argument("polygonise: the shape has no wall in its bounds");
 
   // 3. Inside (negative) regions away from the band get the negative background, so that the mesher

@@ -1,5 +1,7 @@
 #pragma once
 // Turns an implicit free space into a closed triangle mesh of its wall, normals into the free space.
+#include <Eigen/Geometry>
+#include <functional>
 #include <memory>
 
 #include "mcrsim/anatomy/implicit.hpp"
@@ -28,5 +30,16 @@ TriangleMesh polygonise(const Implicit& shape, const PolygoniseOptions& options)
 // The same, with the sampled signed distance as a WallField (trilinear within each voxel; the band widened to
 // options.field_band plus a voxel). The mesh is the one polygonise() returns.
 PolygonisedWall polygonise_wall(const Implicit& shape, const PolygoniseOptions& options);
+
+// A signed distance to walls at p (negative in the free space, as WallField's). It may return infinity for a point
+// farther than `limit` from every wall, and NaN where a point has no distance to a wall (beyond an open end of a
+// mesh). Called from several threads at once.
+using BandValue = std::function<double(const Eigen::Vector3d& p, double limit)>;
+
+// Such a distance sampled the same way, on the voxels of size `voxel` within `band` (plus a voxel) of a wall inside
+// `bounds` (widened by the band): a loaded mesh's walls as a field. Voxels of NaN are left out: a probe there sees
+// no wall. Throws std::invalid_argument for a non-positive voxel or band, empty bounds, or no wall within them.
+std::shared_ptr<const WallField> sample_wall_field(const BandValue& distance, const Eigen::AlignedBox3d& bounds,
+                                                   double voxel, double band);
 
 }  // namespace mcrsim::anatomy

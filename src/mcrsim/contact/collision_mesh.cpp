@@ -116,6 +116,14 @@ CollisionMesh::CollisionMesh(TriangleMesh mesh) : mesh_(std::move(mesh)) {
   for (const auto& [e, t] : edge_pairs)
     edge_normals_[static_cast<std::size_t>(e)] += face_normals_[static_cast<std::size_t>(t)];
   for (auto& n : edge_normals_) n = normalized_or(n, Eigen::Vector3d::UnitZ());
+  open_vertices_.assign(nv, 0);
+  for (std::size_t t = 0; t < nt; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      if (!open_edge(triangle_edges_[t][k])) continue;
+      open_vertices_[static_cast<std::size_t>(mesh_.triangles[t][k])] = 1;
+      open_vertices_[static_cast<std::size_t>(mesh_.triangles[t][(k + 1) % 3])] = 1;
+    }
+  }
   tree_ = AabbTree(boxes);
   triangle_boxes_ = std::move(boxes);
 }
@@ -131,6 +139,24 @@ Eigen::Vector3d CollisionMesh::pseudo_normal(int triangle, MeshFeature feature, 
       return vertex_normals_[static_cast<std::size_t>(mesh_.triangles[t][feature_index])];
   }
   return face_normals_[t];
+}
+
+bool CollisionMesh::open_edge(int edge) const {
+  const auto e = static_cast<std::size_t>(edge);
+  return edge_triangle_offsets_[e + 1] - edge_triangle_offsets_[e] == 1;
+}
+
+bool CollisionMesh::on_open_boundary(int triangle, MeshFeature feature, int feature_index) const {
+  const auto t = static_cast<std::size_t>(triangle);
+  switch (feature) {
+    case MeshFeature::face:
+      return false;
+    case MeshFeature::edge:
+      return open_edge(triangle_edges_[t][feature_index]);
+    case MeshFeature::vertex:
+      return open_vertices_[static_cast<std::size_t>(mesh_.triangles[t][feature_index])] != 0;
+  }
+  return false;
 }
 
 double CollisionMesh::squared_distance_to_triangle(const Eigen::Vector3d& p, int triangle) const {

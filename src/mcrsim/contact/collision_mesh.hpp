@@ -106,6 +106,9 @@ class CollisionMesh {
   }
   // Pseudo-normal of a triangle's feature (face normal, edge or vertex pseudo-normal).
   Eigen::Vector3d pseudo_normal(int triangle, MeshFeature feature, int feature_index) const;
+  // Whether a triangle's feature lies on an open end of the surface (an edge of one triangle only, or a vertex of
+  // such an edge): a point whose closest point is there lies beyond the end, not in front of a wall or behind it.
+  bool on_open_boundary(int triangle, MeshFeature feature, int feature_index) const;
 
   // Nearest point of the mesh to p; found == false when nothing lies within max_distance.
   ClosestPoint closest_point(const Eigen::Vector3d& p,
@@ -128,6 +131,7 @@ class CollisionMesh {
   void probe(const Eigen::Vector3d& p, int segment, double parameter, double radius, const ProximityOptions& options,
              std::span<const int> nearby, std::vector<Reached>& reached, std::vector<ContactCandidate>& out) const;
   double squared_distance_to_triangle(const Eigen::Vector3d& p, int triangle) const;
+  bool open_edge(int edge) const;
 
   TriangleMesh mesh_;
   AabbTree tree_;
@@ -141,6 +145,7 @@ class CollisionMesh {
   std::vector<Eigen::Vector3i> triangle_edges_;  // global edge index of each triangle's local edge k
   std::vector<int> edge_triangle_offsets_, edge_triangles_;      // CSR: triangles on each edge
   std::vector<int> vertex_triangle_offsets_, vertex_triangles_;  // CSR: triangles on each vertex
+  std::vector<char> open_vertices_;                              // 1 for a vertex of an open edge
 };
 
 }  // namespace mcrsim

@@ -1,5 +1,9 @@
 #include "mcrsim/scene/environment.hpp"
 
+#include <algorithm>
+#include <limits>
+
+#include "mcrsim/anatomy/polygonise.hpp"
 #include "mcrsim/contact/mesh_io.hpp"
 
 namespace mcrsim {
@@ -20,6 +24,19 @@ TriangleMesh environment_mesh(const Scene& scene, const anatomy::Anatomy* genera
     append_mesh(all, load_mesh(env.mesh, placement).mesh);
   }
   return all;
+}
+
+double mesh_field_voxel(double radius) { return std::clamp(radius, 0.25e-3, 1e-3); }
+
+std::shared_ptr<const WallField> mesh_wall_field(const CollisionMesh& mesh, double voxel, double band) {
+  const Aabb& box = mesh.bounds();
+  const auto distance = [&mesh](const Eigen::Vector3d& p, double limit) {
+    const ClosestPoint c = mesh.closest_point(p, limit);
+    if (!c.found) return std::numeric_limits<double>::infinity();
+    if (mesh.on_open_boundary(c.triangle, c.feature, c.feature_index)) return std::numeric_limits<double>::quiet_NaN();
+    return -c.signed_distance;
+  };
+  return anatomy::sample_wall_field(distance, Eigen::AlignedBox3d(box.lower, box.upper), voxel, band);
 }
 
 }  // namespace mcrsim

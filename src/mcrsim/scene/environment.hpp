@@ -1,7 +1,11 @@
 #pragma once
 // The scene's environment as one triangle mesh in metres: its meshes read, scaled, posed and flipped, and its
 // generated anatomies, merged. Shared by the contact model and the top-view renderer.
+#include <memory>
+
 #include "mcrsim/anatomy/anatomy.hpp"
+#include "mcrsim/contact/collision_mesh.hpp"
+#include "mcrsim/contact/wall_field.hpp"
 #include "mcrsim/contact/triangle_mesh.hpp"
 #include "mcrsim/scene/scene.hpp"
 
@@ -9,5 +13,13 @@ namespace mcrsim {
 
 // `generated` (optional) is an anatomy already generated for the scene; it is reused instead of generated again.
 TriangleMesh environment_mesh(const Scene& scene, const anatomy::Anatomy* generated = nullptr);
+
+// A loaded mesh's walls as a field (contact.walls: distance_field): its signed distance, normals into the free space,
+// sampled on voxels of `voxel` within `band` of its walls and left out beyond its open ends (a closest point on an
+// open edge is no wall: a probe there sees none). Exact on the voxels and linear across each, so exact in front of
+// a flat triangle; the distance's creases at the mesh's edges are rounded over a voxel.
+std::shared_ptr<const WallField> mesh_wall_field(const CollisionMesh& mesh, double voxel, double band);
+// Its voxel for a rod of this smallest radius: the radius, within 0.25 to 1 mm, m.
+double mesh_field_voxel(double radius);
 
 }  // namespace mcrsim

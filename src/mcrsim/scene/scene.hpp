@@ -18,8 +18,8 @@ struct ContactSpec {
   double friction = 0.01;
   double distance = 0.0;         // m: contact acts when the gap falls below this (0: at the outer radius)
   double alarm_distance = 1e-3;  // m: candidates are collected within this gap
-  // What the probes of the rod's axis query: the wall mesh's triangles, or (a generated vessel alone) its signed
-  // distance sampled on a narrow band (field_proximity.hpp).
+  // What the probes of the rod's axis query: the wall mesh's triangles, or (one vessel alone: a generated one, or one
+  // mesh file) its signed distance sampled on a narrow band (field_proximity.hpp).
   enum class Walls { mesh, distance_field };
   Walls walls = Walls::mesh;
 };

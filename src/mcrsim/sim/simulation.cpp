@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <span>
 #include <sstream>
 #include <stdexcept>
@@ -72,27 +73,33 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
       checked_environment_mesh(scene, scene.instrument.base, scene.instrument.insertion.value_or(rod.total_length()),
                                smallest_radius(rod), generated ? &*generated : nullptr);
   reports = std::move(environment.reports);
+  CollisionMesh mesh(std::move(environment.mesh));
   std::shared_ptr<const WallField> field;
   if (scene.contact.walls == ContactSpec::Walls::distance_field) {
+    const double reach = probe_reach(settings, rod);
     const bool one_vessel = scene.environment.size() == 1 && generated && generated->field &&
                             scene.environment[0].anatomy == generated->name;
-    if (!one_vessel) {
+    const bool one_mesh = scene.environment.size() == 1 && scene.environment[0].anatomy.empty();
+    if (one_vessel) {
+      // A given anatomy (made once for many simulations) holds its default band.
+      if (generated->field->band() < reach) {
+        std::ostringstream s;
+        s << "distance_field: the anatomy's field covers " << generated->field->band()
+          << " m on each side of the wall, the probes reach " << reach
+          << " m (the rod's radius plus contact.alarm_distance and contact.distance, or the depth behind a wall "
+             "they look); use walls: mesh or a smaller alarm distance";
+        throw InputError(scene.file.string(), "contact.walls", s.str());
+      }
+      field = generated->field;
+    } else if (one_mesh) {
+      field = mesh_wall_field(mesh, mesh_field_voxel(smallest_radius(rod)), reach);
+    } else {
       throw InputError(scene.file.string(), "contact.walls",
-                       "distance_field needs the task's generated vessel (aortic_arch or ica_aneurysm) as the only "
-                       "environment");
+                       "distance_field needs one vessel as the only environment: the task's generated vessel "
+                       "(aortic_arch or ica_aneurysm) or one mesh file");
     }
-    // A given anatomy (made once for many simulations) holds its default band.
-    const double reach = probe_reach(settings, rod);
-    if (generated->field->band() < reach) {
-      std::ostringstream s;
-      s << "distance_field: the anatomy's field covers " << generated->field->band() << " m on each side of the wall, "
-        << "the probes reach " << reach << " m (the rod's radius plus contact.alarm_distance and contact.distance, "
-        << "or the depth behind a wall they look); use walls: mesh or a smaller alarm distance";
-      throw InputError(scene.file.string(), "contact.walls", s.str());
-    }
-    field = generated->field;
   }
-  return std::make_unique<RodContactSolver>(CollisionMesh(std::move(environment.mesh)), settings, std::move(field));
+  return std::make_unique<RodContactSolver>(std::move(mesh), settings, std::move(field));
 }
 }  // namespace
 
