@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <string>
 
+#include "contact/mesh_fixtures.hpp"
 #include "contact_scenes.hpp"
 #include "mcrsim/contact/collision_mesh.hpp"
 #include "mcrsim/contact/field_proximity.hpp"
@@ -14,6 +16,7 @@
 #include "mcrsim/contact/mesh_io.hpp"
 #include "mcrsim/contact/rod_contact.hpp"
 #include "mcrsim/core/error.hpp"
+#include "mcrsim/core/yaml_reader.hpp"
 #include "mcrsim/field/uniform_field.hpp"
 #include "mcrsim/rod/backward_euler.hpp"
 #include "mcrsim/scene/scene.hpp"
@@ -240,6 +243,35 @@ TEST(ContactPhysics, ADistanceFieldNeedsOneVessel) {
     EXPECT_EQ(e.key(), "contact.walls");
     EXPECT_NE(std::string(e.what()).find("one vessel"), std::string::npos) << e.what();
   }
+}
+
+// A mesh file's walls sampled on voxels of the rod's radius: a mesh of a room's size (a 1.5 m box, 13.5 m^2 of wall)
+// would take some 500 million voxels of 0.5 mm; it is refused with the key named, before anything is sampled, and
+// the same box of 40 mm (0.0096 m^2, 0.4 million voxels) is sampled.
+TEST(ContactPhysics, ADistanceFieldOfAMeshTooLargeForItsVoxelsIsRefused) {
+  const auto scene_in = [](double half) {
+    const auto mesh = test::temp_file("field_box_" + std::to_string(half) + ".stl");
+    test::write_binary_stl(mesh,
+                           test::make_box(Eigen::Vector3d::Constant(-half), Eigen::Vector3d::Constant(half), true));
+    return parse_scene(
+        YamlReader::from_string("instrument: {preset: validation, base: {position: [" + std::to_string(0.005 - half) +
+                                    ", 0, 0], orientation: [0, 0, 0, 1]}, insertion: 0.01}\n"
+                                    "contact: {walls: distance_field}\n"
+                                    "environment:\n  - {mesh: " +
+                                    mesh.string() + "}\n",
+                                "box.yaml"),
+        ".");
+  };
+  try {
+    Simulation sim(scene_in(0.75), InputSchedule::constant(Eigen::Vector3d::Zero()));
+    ADD_FAILURE() << "sampled a 1.5 m box on 0.5 mm voxels";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "contact.walls");
+    EXPECT_NE(std::string(e.what()).find("million voxels"), std::string::npos) << e.what();
+  }
+  Simulation small(scene_in(0.02), InputSchedule::constant(Eigen::Vector3d::Zero()));
+  small.step();
+  EXPECT_GT(small.time(), 0.0);
 }
 
 // An anatomy made once for many simulations keeps its default band: probes that reach farther (a 3 mm alarm

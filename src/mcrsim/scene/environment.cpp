@@ -28,6 +28,19 @@ TriangleMesh environment_mesh(const Scene& scene, const anatomy::Anatomy* genera
 
 double mesh_field_voxel(double radius) { return std::clamp(radius, 0.25e-3, 1e-3); }
 
+double mesh_field_voxels(const CollisionMesh& mesh, double voxel, double band) {
+  double area = 0.0;
+  const TriangleMesh& m = mesh.mesh();
+  for (const Eigen::Vector3i& t : m.triangles) {
+    const Eigen::Vector3d& a = m.vertices[static_cast<std::size_t>(t[0])];
+    area +=
+        0.5 *
+        (m.vertices[static_cast<std::size_t>(t[1])] - a).cross(m.vertices[static_cast<std::size_t>(t[2])] - a).norm();
+  }
+  // Both sides of a wall, and a voxel beyond the band on each (anatomy::sample_wall_field).
+  return area * 2.0 * (band + 2.0 * voxel) / (voxel * voxel * voxel);
+}
+
 std::shared_ptr<const WallField> mesh_wall_field(const CollisionMesh& mesh, double voxel, double band) {
   const Aabb& box = mesh.bounds();
   const auto distance = [&mesh](const Eigen::Vector3d& p, double limit) {

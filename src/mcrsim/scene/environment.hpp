@@ -21,5 +21,7 @@ TriangleMesh environment_mesh(const Scene& scene, const anatomy::Anatomy* genera
 std::shared_ptr<const WallField> mesh_wall_field(const CollisionMesh& mesh, double voxel, double band);
 // Its voxel for a rod of this smallest radius: the radius, within 0.25 to 1 mm, m.
 double mesh_field_voxel(double radius);
+// About how many voxels mesh_wall_field samples: the walls' area times the sampled band's width, over a voxel's volume.
+double mesh_field_voxels(const CollisionMesh& mesh, double voxel, double band);
 
 }  // namespace mcrsim

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <span>
 #include <sstream>
 #include <stdexcept>
@@ -28,6 +27,9 @@ constexpr double kUnresolvedPenetration = 0.2;  // of the radius, met by the las
 // A step that had to be halved is followed by steps halved as often from the start, until this many in a row
 // needed no further halving; then one level fewer is tried.
 constexpr int kCalmStepsBeforeCoarser = 3;
+// A mesh file's sampled distance (contact.walls: distance_field) of more voxels than this is refused: about 4 bytes
+// and a closest point each, so a few hundred MB and half a minute at load.
+constexpr double kMostFieldVoxels = 5e7;
 
 double smallest_radius(const Rod& rod) {
   double radius = 1.0;
@@ -92,7 +94,16 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
       }
       field = generated->field;
     } else if (one_mesh) {
-      field = mesh_wall_field(mesh, mesh_field_voxel(smallest_radius(rod)), reach);
+      const double voxel = mesh_field_voxel(smallest_radius(rod));
+      const double voxels = mesh_field_voxels(mesh, voxel, reach);
+      if (voxels > kMostFieldVoxels) {
+        std::ostringstream s;
+        s << "distance_field: the mesh's walls would take about " << voxels / 1e6 << " million voxels of " << voxel
+          << " m (more than " << kMostFieldVoxels / 1e6
+          << " million, some GB and minutes at load); use walls: mesh for a mesh this large";
+        throw InputError(scene.file.string(), "contact.walls", s.str());
+      }
+      field = mesh_wall_field(mesh, voxel, reach);
     } else {
       throw InputError(scene.file.string(), "contact.walls",
                        "distance_field needs one vessel as the only environment: the task's generated vessel "
