@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <tuple>
 
 #include "contact_scenes.hpp"
 #include "shared_mesh_runs.hpp"
@@ -130,14 +131,17 @@ environment:
   EXPECT_GT(steered, 5e-3);  // the field steered the tip sideways
 }
 
-// The shipped aortic-arch instruments (Table I presets) in the shared real aorta, as a second anatomy.
-class SharedAorta : public testing::TestWithParam<std::string> {};
+// The shipped aortic-arch instruments (Table I presets) in the shared real aorta, as a second anatomy, probing its
+// mesh and its sampled distance (contact.walls: distance_field); every inserted node checked against the mesh.
+class SharedAorta : public testing::TestWithParam<std::tuple<std::string, ContactSpec::Walls>> {};
 
 TEST_P(SharedAorta, ThirtySecondInsertionStaysInTheLumen) {
   const std::string mesh = test::shared_data_dir() + "/meshes/J2-Naviworks.stl";
   if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "needs " << mesh << " (../shared is absent)";
   // The preset's numerics (0.6 nodes/cm proximal, 6 distal nodes, mu 0.02).
-  const Scene scene = scene_from(test::shared_aorta_scene(mesh, GetParam()));
+  const auto& [preset, walls] = GetParam();
+  Scene scene = scene_from(test::shared_aorta_scene(mesh, preset));
+  scene.contact.walls = walls;
   Simulation sim(scene, InputSchedule::load(write_inputs("aorta", test::shared_aorta_inputs())));
   MeshPlacement placement;
   placement.scale = 0.001;
@@ -151,15 +155,19 @@ TEST_P(SharedAorta, ThirtySecondInsertionStaysInTheLumen) {
   std::printf(
       "aorta, %s: inserted %.3f m, tip at [%.1f %.1f %.1f] mm, worst surface gap %.3f radii, %.2f contacts/step, "
       "max contact force %.3f N\n",
-      GetParam().c_str(), sim.inserted_length(), 1e3 * sim.state().position.back().x(),
-      1e3 * sim.state().position.back().y(), 1e3 * sim.state().position.back().z(), worst,
+      (preset + (walls == ContactSpec::Walls::mesh ? " on the mesh" : " on the field")).c_str(), sim.inserted_length(),
+      1e3 * sim.state().position.back().x(), 1e3 * sim.state().position.back().y(),
+      1e3 * sim.state().position.back().z(), worst,
       static_cast<double>(sim.totals().contacts) / static_cast<double>(sim.totals().steps),
       sim.totals().max_contact_force);
   EXPECT_GT(worst, -1.0);  // the axis never leaves the lumen
   EXPECT_NEAR(sim.inserted_length(), 0.02 + 0.30, 1e-9);
 }
 
-INSTANTIATE_TEST_SUITE_P(TableOne, SharedAorta, testing::Values("aa_short", "aa_medium", "aa_long"));
+INSTANTIATE_TEST_SUITE_P(TableOne, SharedAorta,
+                         testing::Combine(testing::Values("aa_short", "aa_medium", "aa_long"),
+                                          testing::Values(ContactSpec::Walls::mesh,
+                                                          ContactSpec::Walls::distance_field)));
 
 // The shared aorta's walls as a distance sampled from the mesh file (contact.walls: distance_field), against the
 // mesh's own probes: the medium catheter's inserted shapes every 50 steps of its 30 s insertion (mesh walls),
