@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <numbers>
 
 #include "contact/mesh_fixtures.hpp"
@@ -14,14 +13,13 @@ namespace mcrsim {
 namespace {
 
 // An open octagonal prism (circumradius 8 mm, 40 mm long, normals into the lumen) sampled on 0.5 mm voxels within
-// 1.5 mm of its walls. In front of each face's middle and behind it, where that face is the nearest wall for every
-// voxel around, the field is the face's distance (trilinear interpolation is exact for a linear function; the
-// samples are floats) and its gradient the face's outward normal. Beyond either end, where the nearest point is a
-// rim, it sees no wall.
+// 1.5 mm of its walls. In front of each face's middle and behind it the field is the face's distance and its gradient
+// the face's outward normal, to round-off: a sample is resolved on the nearest of its voxels' nearest triangles.
+// Beyond either end, where the nearest point is a rim, it sees no wall.
 TEST(MeshWallField, AnOpenPrismsFieldIsItsFacesDistanceAndEndsAtItsRims) {
   const int sides = 8;
   const double radius = 8e-3, length = 40e-3, voxel = 0.5e-3, band = 1.5e-3;
-  const CollisionMesh mesh(test::make_tube(radius, length, sides, 4));
+  const auto mesh = std::make_shared<const CollisionMesh>(test::make_tube(radius, length, sides, 4));
   const auto field = mesh_wall_field(mesh, voxel, band);
   ASSERT_NE(field, nullptr);
   EXPECT_DOUBLE_EQ(field->band(), band);
@@ -58,10 +56,9 @@ TEST(MeshWallField, AnOpenPrismsFieldIsItsFacesDistanceAndEndsAtItsRims) {
   }
   std::printf("open prism: %d samples, value within %.2e m of the faces' distance, gradient within %.2e rad\n", sampled,
               worst_value, worst_angle);
-  // Measured: 4.5e-11 m, 8.4e-8 rad. The bounds are the floats' resolution at the band's edge, and that over a voxel.
-  const double rounding = band * std::numeric_limits<float>::epsilon();
-  EXPECT_LT(worst_value, rounding);
-  EXPECT_LT(worst_angle, 4.0 * rounding / voxel);
+  // Measured: 2e-18 m, 1.5e-8 rad (the arc cosine's resolution near 1).
+  EXPECT_LT(worst_value, 1e-15);
+  EXPECT_LT(worst_angle, 1e-7);
   // Farther than the band from every wall (the axis): no sample.
   double value = 0.0;
   Eigen::Vector3d gradient;

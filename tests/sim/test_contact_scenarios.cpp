@@ -172,9 +172,8 @@ INSTANTIATE_TEST_SUITE_P(TableOne, SharedAorta,
 // The shared aorta's walls as a distance sampled from the mesh file (contact.walls: distance_field), against the
 // mesh's own probes: the medium catheter's inserted shapes every 50 steps of its 30 s insertion (mesh walls),
 // probed every radius with the scene's alarm distance. Every probe the mesh gives a candidate is given one by the
-// field, with the same gap and normal to within the voxel's rounding of the distance's creases at the mesh's edges
-// (its triangles are about 8 mm across). Then the same insertion on the field: in the lumen, ending where the mesh's
-// run ends.
+// field, its nearest wall: the same gap and normal (the field resolves its samples on the mesh's triangles). Then the
+// same insertion on the field: in the lumen, ending where the mesh's run ends.
 TEST(SharedAortaField, SeesTheWallsItsTrianglesDoAndKeepsTheCatheterInTheLumen) {
   const std::string file = test::shared_data_dir() + "/meshes/J2-Naviworks.stl";
   if (!std::filesystem::exists(file)) GTEST_SKIP() << "needs " << file << " (../shared is absent)";
@@ -183,13 +182,14 @@ TEST(SharedAortaField, SeesTheWallsItsTrianglesDoAndKeepsTheCatheterInTheLumen) 
   MeshPlacement placement;
   placement.scale = 0.001;
   placement.flip_normals = true;
-  const CollisionMesh mesh(load_mesh(file, placement).mesh);
+  const auto shared = std::make_shared<const CollisionMesh>(load_mesh(file, placement).mesh);
+  const CollisionMesh& mesh = *shared;
   const double radius = 0.665e-3;
   ProximityOptions options;
   options.alarm_distance = scene.contact.alarm_distance;
   options.max_sample_spacing = radius;
   options.max_penetration = 2.0 * radius;
-  const auto field = mesh_wall_field(mesh, mesh_field_voxel(radius), probe_reach(radius, options).reach());
+  const auto field = mesh_wall_field(shared, mesh_field_voxel(radius), probe_reach(radius, options).reach());
 
   Simulation on_mesh(scene, InputSchedule::load(write_inputs("aorta_mesh", test::shared_aorta_inputs())));
   std::vector<double> gaps;
@@ -208,17 +208,24 @@ TEST(SharedAortaField, SeesTheWallsItsTrianglesDoAndKeepsTheCatheterInTheLumen) 
     std::vector<ContactCandidate> from_mesh, from_field;
     mesh.proximity(segments, options, from_mesh);
     field_proximity(*field, segments, options, from_field);
-    for (const ContactCandidate& m : from_mesh) {
+    // Each probe's nearest wall on the mesh (its candidates are ordered by segment and parameter) against the
+    // field's one candidate there; the mesh's further local minima at a probe are other walls.
+    for (std::size_t i = 0; i < from_mesh.size();) {
+      std::size_t end = i;
+      const ContactCandidate* nearest = &from_mesh[i];
+      while (end < from_mesh.size() && from_mesh[end].segment == from_mesh[i].segment &&
+             from_mesh[end].parameter == from_mesh[i].parameter) {
+        if (from_mesh[end].gap < nearest->gap) nearest = &from_mesh[end];
+        ++end;
+      }
+      other_wall += static_cast<int>(end - i) - 1;
+      i = end;
+      const ContactCandidate& m = *nearest;
       const auto f = std::find_if(from_field.begin(), from_field.end(), [&](const ContactCandidate& c) {
         return c.segment == m.segment && c.parameter == m.parameter;
       });
       if (f == from_field.end()) {
-        // Only at the edge of the alarm band, where the rounding takes the field's gap just beyond it.
-        (m.gap > options.alarm_distance - 0.1e-3 ? beyond : unmatched) += 1;
-        continue;
-      }
-      if (f->normal.dot(m.normal) < std::cos(0.5)) {  // another wall of the mesh's (a second local minimum)
-        ++other_wall;
+        (m.gap > options.alarm_distance - 1e-6 ? beyond : unmatched) += 1;
         continue;
       }
       ++matched;
@@ -233,20 +240,17 @@ TEST(SharedAortaField, SeesTheWallsItsTrianglesDoAndKeepsTheCatheterInTheLumen) 
     return gaps[static_cast<std::size_t>(q * static_cast<double>(gaps.size() - 1))];
   };
   std::printf(
-      "shared aorta: %d mesh candidates matched by the field, gap within %.1f um (median %.2f um, 90 %% within %.1f "
-      "um), normal within %.3f rad; %d at the band's edge, %d a second wall of the mesh's, %d unmatched\n",
-      matched, 1e6 * worst_gap, 1e6 * quantile(0.5), 1e6 * quantile(0.9), worst_angle, beyond, other_wall, unmatched);
-  // Measured (Release; the sanitizer build's run takes other shapes): 2,260 (2,290) matched; gaps within 289 um
-  // (289), median 5.3 um (6.5), 90 % within 79 um (82); 17 (13) at the band's edge. In front of a face the two agree
-  // to rounding; the differences are at the mesh's edges, where its faces turn by up to about 40 degrees (1,192
-  // triangles) and the voxel (the catheter's radius) rounds the distance's crease.
+      "shared aorta: %d probes' nearest walls matched by the field, gap within %.2f um (median %.2f um, 90 %% within "
+      "%.2f um), normal within %.3f rad; %d at the band's edge, %d unmatched; %d further walls of the mesh's\n",
+      matched, 1e6 * worst_gap, 1e6 * quantile(0.5), 1e6 * quantile(0.9), worst_angle, beyond, unmatched, other_wall);
+  // Measured: 1,920 matched, 90 % to the bit, all within 4.2 um and 0.105 rad (where the eight voxels around a probe
+  // do not hold its nearest triangle, a neighbour's is as near to within that); 416 further local minima of the mesh's
+  // at the same probes (the faces on both sides of an edge, or the far wall), which one wall per probe leaves out.
   EXPECT_EQ(unmatched, 0);
-  EXPECT_GT(matched, 2000);
-  EXPECT_LT(other_wall, 70);  // measured 59 (57): where the mesh sees two walls near an edge, the field the nearer
-  EXPECT_LT(quantile(0.5), 8e-6);
-  EXPECT_LT(quantile(0.9), 95e-6);
-  EXPECT_LT(worst_gap, 0.32e-3);
-  EXPECT_LT(worst_angle, 0.5);
+  EXPECT_GT(matched, 1800);
+  EXPECT_LT(quantile(0.9), 1e-9);
+  EXPECT_LT(worst_gap, 12e-6);
+  EXPECT_LT(worst_angle, 0.15);
 
   scene.contact.walls = ContactSpec::Walls::distance_field;
   Simulation on_field(scene, InputSchedule::load(write_inputs("aorta_field", test::shared_aorta_inputs())));
@@ -256,12 +260,12 @@ TEST(SharedAortaField, SeesTheWallsItsTrianglesDoAndKeepsTheCatheterInTheLumen) 
     worst = std::min(worst, worst_surface_gap(on_field, mesh, radius));
   }
   const double apart = (on_field.state().position.back() - on_mesh.state().position.back()).norm();
-  std::printf("on the field: worst surface gap %.3f radii, tip %.3f mm from the mesh run's\n", worst, 1e3 * apart);
-  // Measured: worst surface gap -0.079 radii against the mesh (53 um: the rounded creases; on the mesh's own probes
-  // 0.000), the tips 0.18 mm apart.
-  EXPECT_GT(worst, -0.12);
+  std::printf("on the field: worst surface gap %.4f radii, tip %.3f mm from the mesh run's\n", worst, 1e3 * apart);
+  // Measured: worst surface gap -0.0004 radii against the mesh (0.000 on the mesh's own probes), the tips 0.059 mm
+  // apart after 0.3 m.
+  EXPECT_GT(worst, -0.01);
   EXPECT_NEAR(on_field.inserted_length(), 0.02 + 0.30, 1e-9);
-  EXPECT_LT(apart, 0.25e-3);
+  EXPECT_LT(apart, 0.1e-3);
 }
 
 // The shared free-form phantom (obstacle walls, 200 mm, 4 mm high, z from 0 to 4 mm as stored) closed by the

@@ -6,9 +6,11 @@
 #include <openvdb/tools/VolumeToMesh.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <mutex>
+#include <span>
 #include <stdexcept>
 #include <thread>
 #include <utility>
@@ -84,13 +86,21 @@ class GridField final : public WallField {
   double band_;
 };
 
+// A voxel of the band: its index, value and tag.
+struct BandVoxel {
+  openvdb::Coord ijk;
+  float value;
+  int tag;
+};
+using BandSlabs = std::vector<std::vector<BandVoxel>>;  // the voxels of each slab of blocks along x, in order
+
 // The narrow band |value| < band of `value` (a distance, or a bound of one growing by at most `slope` per metre),
 // sampled on voxels (i, j, k) * h within `bounds`, block by block: a block whose centre lies farther from the wall
 // than its half diagonal times the slope plus the band holds no band voxel. A value of NaN leaves its voxel out;
 // `value(p, limit)` may return infinity for a point farther than `limit` from every wall. The slabs of blocks along
-// x are sampled in parallel and written into the grid in order: the grid does not depend on the threads.
-openvdb::FloatGrid::Ptr sample_band(const BandValue& value, const Eigen::AlignedBox3d& bounds, double h, double band,
-                                    double slope) {
+// x are sampled in parallel and returned slab by slab, in order: the result does not depend on the threads.
+BandSlabs sample_band(const TaggedDistance& value, const Eigen::AlignedBox3d& bounds, double h, double band,
+                      double slope) {
   std::array<int, 3> lo{}, hi{};
   for (int a = 0; a < 3; ++a) {
     lo[static_cast<std::size_t>(a)] = floor_to_block((bounds.min()[a] - 2.0 * band) / h);
@@ -99,31 +109,31 @@ openvdb::FloatGrid::Ptr sample_band(const BandValue& value, const Eigen::Aligned
   const auto tiny = static_cast<float>(1e-4 * h);
   const double half_diagonal = std::sqrt(3.0) * 0.5 * kBlock * h;
   const double block_limit = slope * half_diagonal + band, octant_limit = 0.5 * slope * half_diagonal + band;
-  using Voxel = std::pair<openvdb::Coord, float>;
   const auto slabs = static_cast<std::size_t>((hi[0] - lo[0]) / kBlock);
-  std::vector<std::vector<Voxel>> sampled(slabs);
+  std::vector<std::vector<BandVoxel>> sampled(slabs);
   const auto sample_slab = [&](std::size_t slab) {
     const int bi = lo[0] + static_cast<int>(slab) * kBlock;
-    std::vector<Voxel>& out = sampled[slab];
+    std::vector<BandVoxel>& out = sampled[slab];
+    int tag = -1;
     for (int bj = lo[1]; bj < hi[1]; bj += kBlock) {
       for (int bk = lo[2]; bk < hi[2]; bk += kBlock) {
         const Eigen::Vector3d centre =
             (Eigen::Vector3d(bi, bj, bk) + Eigen::Vector3d::Constant(0.5 * (kBlock - 1))) * h;
-        if (std::abs(value(centre, block_limit)) > block_limit) continue;
+        if (std::abs(value(centre, block_limit, tag)) > block_limit) continue;
         // The same test on the eight octants of the block skips most of the voxels the wall misses.
         for (int oct = 0; oct < 8; ++oct) {
           const int oi = bi + (oct & 1) * kHalf, oj = bj + ((oct >> 1) & 1) * kHalf, ok = bk + ((oct >> 2) & 1) * kHalf;
           const Eigen::Vector3d c = (Eigen::Vector3d(oi, oj, ok) + Eigen::Vector3d::Constant(0.5 * (kHalf - 1))) * h;
-          if (std::abs(value(c, octant_limit)) > octant_limit) continue;
+          if (std::abs(value(c, octant_limit, tag)) > octant_limit) continue;
           for (int i = oi; i < oi + kHalf; ++i) {
             for (int j = oj; j < oj + kHalf; ++j) {
               for (int k = ok; k < ok + kHalf; ++k) {
-                float d = static_cast<float>(value(Eigen::Vector3d(i, j, k) * h, band));
+                float d = static_cast<float>(value(Eigen::Vector3d(i, j, k) * h, band, tag));
                 if (!(std::abs(d) < band)) continue;
                 // A value of exactly zero puts the wall on a voxel, where the mesher would emit coincident
                 // vertices (zero-area triangles); moving it by 1e-4 voxel avoids that.
                 if (std::abs(d) < tiny) d = tiny;
-                out.emplace_back(openvdb::Coord(i, j, k), d);
+                out.push_back({openvdb::Coord(i, j, k), d, tag});
               }
             }
           }
@@ -132,16 +142,58 @@ openvdb::FloatGrid::Ptr sample_band(const BandValue& value, const Eigen::Aligned
     }
   };
   parallel_for(slabs, static_cast<int>(std::max(1U, std::thread::hardware_concurrency())), sample_slab);
+  return sampled;
+}
 
+bool no_voxel(const BandSlabs& slabs) {
+  return std::all_of(slabs.begin(), slabs.end(), [](const std::vector<BandVoxel>& s) { return s.empty(); });
+}
+
+// The band's values as a level-set grid whose voxel (i, j, k) sits at (i, j, k) * h in metres.
+openvdb::FloatGrid::Ptr value_grid(const BandSlabs& slabs, double h, double band) {
   auto grid = openvdb::FloatGrid::create(static_cast<float>(band));
   grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
   auto accessor = grid->getAccessor();
-  for (const std::vector<Voxel>& slab : sampled) {
-    for (const auto& [ijk, d] : slab) accessor.setValue(ijk, d);
+  for (const std::vector<BandVoxel>& slab : slabs) {
+    for (const BandVoxel& v : slab) accessor.setValue(v.ijk, v.value);
   }
   return grid;
 }
+
+// A field whose voxels keep a tag each (a mesh's nearest triangle): a sample takes the tags of the eight voxels
+// around the point and leaves the value to `resolve` (the distance to the nearest of those triangles, exact).
+class TaggedField final : public WallField {
+ public:
+  TaggedField(openvdb::Int32Grid::ConstPtr grid, double voxel, double band, ResolveSample resolve)
+      : grid_(std::move(grid)), h_(voxel), band_(band), resolve_(std::move(resolve)) {}
+
+  bool sample(const Eigen::Vector3d& p, double& value, Eigen::Vector3d& gradient) const override {
+    const Eigen::Vector3d base = (p / h_).array().floor();
+    if (!base.allFinite() || base.cwiseAbs().maxCoeff() > 1e9) return false;
+    const openvdb::Coord origin(static_cast<int>(base.x()), static_cast<int>(base.y()), static_cast<int>(base.z()));
+    const auto accessor = grid_->getConstUnsafeAccessor();
+    std::array<int, 8> tags{};
+    std::size_t unique = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      int tag = 0;
+      // Outside the band (or beyond an open end) the background is no wall.
+      if (!accessor.probeValue(origin.offsetBy(corner & 1, (corner >> 1) & 1, (corner >> 2) & 1), tag)) return false;
+      if (std::find(tags.begin(), tags.begin() + static_cast<std::ptrdiff_t>(unique), tag) ==
+          tags.begin() + static_cast<std::ptrdiff_t>(unique)) {
+        tags[unique++] = tag;
+      }
+    }
+    return resolve_(p, std::span<const int>(tags.data(), unique), value, gradient);
+  }
+  double band() const override { return band_; }
+
+ private:
+  openvdb::Int32Grid::ConstPtr grid_;
+  double h_;
+  double band_;
+  ResolveSample resolve_;
+};
 
 // The sampled band of a field kept for probes: a voxel beyond the band asked for, so that every point within it
 // has its eight voxels (and never less than the mesher's band).
@@ -157,15 +209,21 @@ TriangleMesh polygonise(const Implicit& shape, const PolygoniseOptions& options)
   return polygonise_wall(shape, mesh_only).mesh;
 }
 
-std::shared_ptr<const WallField> sample_wall_field(const BandValue& distance, const Eigen::AlignedBox3d& bounds,
-                                                   double voxel, double band) {
+std::shared_ptr<const WallField> sample_wall_field(const TaggedDistance& distance, ResolveSample resolve,
+                                                   const Eigen::AlignedBox3d& bounds, double voxel, double band) {
   if (!(voxel > 0.0)) throw std::invalid_argument("sample_wall_field: voxel size must be positive");
   if (!(band > 0.0)) throw std::invalid_argument("sample_wall_field: the band must be positive");
   if (bounds.isEmpty()) throw std::invalid_argument("sample_wall_field: the bounds are empty");
   initialise_openvdb();
-  openvdb::FloatGrid::Ptr grid = sample_band(distance, bounds, voxel, sampled_band(voxel, band), 1.0);
-  if (grid->activeVoxelCount() == 0) throw std::invalid_argument("sample_wall_field: no wall in the bounds");
-  return std::make_shared<GridField>(grid, voxel, band);
+  const BandSlabs slabs = sample_band(distance, bounds, voxel, sampled_band(voxel, band), 1.0);
+  if (no_voxel(slabs)) throw std::invalid_argument("sample_wall_field: no wall in the bounds");
+  auto grid = openvdb::Int32Grid::create(-1);
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(voxel));
+  auto accessor = grid->getAccessor();
+  for (const std::vector<BandVoxel>& slab : slabs) {
+    for (const BandVoxel& v : slab) accessor.setValue(v.ijk, v.tag);
+  }
+  return std::make_shared<TaggedField>(grid, voxel, band, std::move(resolve));
 }
 
 PolygonisedWall polygonise_wall(const Implicit& shape, const PolygoniseOptions& options) {
@@ -179,9 +237,10 @@ PolygonisedWall polygonise_wall(const Implicit& shape, const PolygoniseOptions& 
   // 1-2. A level-set grid whose voxel (i, j, k) sits at (i, j, k) * h in metres, sampled on the narrow band
   //      (the factor 1.5 on the slope allows for the slowly varying tube radius).
   const double band = sampled_band(h, options.field_band);
-  openvdb::FloatGrid::Ptr grid =
-      sample_band([&shape](const Eigen::Vector3d& p, double) { return shape.value(p); }, bounds, h, band, 1.5);
-  if (grid->activeVoxelCount() == 0) throw std::invalid_argument("polygonise: the shape has no wall in its bounds");
+  const BandSlabs slabs =
+      sample_band([&shape](const Eigen::Vector3d& p, double, int&) { return shape.value(p); }, bounds, h, band, 1.5);
+  if (no_voxel(slabs)) throw std::invalid_argument("polygonise: the shape has no wall in its bounds");
+  openvdb::FloatGrid::Ptr grid = value_grid(slabs, h, band);
 
   // 3. Inside (negative) regions away from the band get the negative background, so that the mesher
   //    sees the right side everywhere.

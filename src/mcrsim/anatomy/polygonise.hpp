@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <functional>
 #include <memory>
+#include <span>
 
 #include "mcrsim/anatomy/implicit.hpp"
 #include "mcrsim/contact/triangle_mesh.hpp"
@@ -31,15 +32,20 @@ TriangleMesh polygonise(const Implicit& shape, const PolygoniseOptions& options)
 // options.field_band plus a voxel). The mesh is the one polygonise() returns.
 PolygonisedWall polygonise_wall(const Implicit& shape, const PolygoniseOptions& options);
 
-// A signed distance to walls at p (negative in the free space, as WallField's). It may return infinity for a point
-// farther than `limit` from every wall, and NaN where a point has no distance to a wall (beyond an open end of a
-// mesh). Called from several threads at once.
-using BandValue = std::function<double(const Eigen::Vector3d& p, double limit)>;
+// A signed distance to walls at p (negative in the free space, as WallField's), and in `tag` what it was measured to
+// (a mesh's nearest triangle). It may return infinity for a point farther than `limit` from every wall, and NaN
+// where a point has no distance to a wall (beyond an open end of a mesh). Called from several threads at once.
+using TaggedDistance = std::function<double(const Eigen::Vector3d& p, double limit, int& tag)>;
+// A sample at p from the tags of the (up to eight, distinct) voxels around it: the value and gradient of a
+// WallField, false for no wall.
+using ResolveSample =
+    std::function<bool(const Eigen::Vector3d& p, std::span<const int> tags, double& value, Eigen::Vector3d& gradient)>;
 
 // Such a distance sampled the same way, on the voxels of size `voxel` within `band` (plus a voxel) of a wall inside
-// `bounds` (widened by the band): a loaded mesh's walls as a field. Voxels of NaN are left out: a probe there sees
-// no wall. Throws std::invalid_argument for a non-positive voxel or band, empty bounds, or no wall within them.
-std::shared_ptr<const WallField> sample_wall_field(const BandValue& distance, const Eigen::AlignedBox3d& bounds,
-                                                   double voxel, double band);
+// `bounds` (widened by the band), each voxel keeping its tag: a loaded mesh's walls as a field, whose samples are
+// resolved from the tags around them. Voxels of NaN are left out: a probe there sees no wall. Throws
+// std::invalid_argument for a non-positive voxel or band, empty bounds, or no wall within them.
+std::shared_ptr<const WallField> sample_wall_field(const TaggedDistance& distance, ResolveSample resolve,
+                                                   const Eigen::AlignedBox3d& bounds, double voxel, double band);
 
 }  // namespace mcrsim::anatomy

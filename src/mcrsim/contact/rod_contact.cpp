@@ -31,10 +31,14 @@ ProximityOptions probe_options(const RodContactSettings& settings) {
 
 RodContactSolver::RodContactSolver(CollisionMesh mesh, RodContactSettings settings,
                                    std::shared_ptr<const WallField> field)
+    : RodContactSolver(std::make_shared<const CollisionMesh>(std::move(mesh)), settings, std::move(field)) {}
+
+RodContactSolver::RodContactSolver(std::shared_ptr<const CollisionMesh> mesh, RodContactSettings settings,
+                                   std::shared_ptr<const WallField> field)
     : mesh_(std::move(mesh)), settings_(settings), field_(std::move(field)) {
   if (settings_.sheath_radius < 0.0) {
     const ClosestPoint c =
-        settings_.port_axis.squaredNorm() > 0.0 ? mesh_.closest_point(settings_.port) : ClosestPoint{};
+        settings_.port_axis.squaredNorm() > 0.0 ? mesh_->closest_point(settings_.port) : ClosestPoint{};
     settings_.sheath_radius = c.found && c.signed_distance > 0.0 ? c.signed_distance : 0.0;
   }
 }
@@ -127,7 +131,7 @@ void RodContactSolver::detect(const Rod& rod, const RodState& state, bool first_
   if (field_) {
     field_proximity(*field_, segments_, options, candidates_);
   } else {
-    mesh_.proximity(segments_, options, candidates_);
+    mesh_->proximity(segments_, options, candidates_);
   }
   for (ContactCandidate& c : candidates_) {
     c.segment = probed_[static_cast<std::size_t>(c.segment)];

@@ -74,6 +74,9 @@ class RodContactSolver {
  public:
   // With a field, the probes query it instead of the mesh's triangles (the mesh still serves the swept check).
   RodContactSolver(CollisionMesh mesh, RodContactSettings settings, std::shared_ptr<const WallField> field = nullptr);
+  // The same on a mesh shared with its field (a mesh file's sampled distance resolves its samples on the mesh).
+  RodContactSolver(std::shared_ptr<const CollisionMesh> mesh, RodContactSettings settings,
+                   std::shared_ptr<const WallField> field);
 
   // The first correction of a step, or a further one on the state the earlier ones corrected.
   enum class Pass { first, further };
@@ -105,11 +108,11 @@ class RodContactSolver {
   // Sets each contact's end_gap at `state` (the end of the step).
   void measure_gaps(const Rod& rod, const RodState& state, std::vector<RodContact>& contacts) const;
 
-  const CollisionMesh& mesh() const { return mesh_; }
+  const CollisionMesh& mesh() const { return *mesh_; }
   const RodContactSettings& settings() const { return settings_; }
 
  private:
-  CollisionMesh mesh_;
+  std::shared_ptr<const CollisionMesh> mesh_;
   RodContactSettings settings_;
   std::shared_ptr<const WallField> field_;
   std::vector<RodSegment> segments_;

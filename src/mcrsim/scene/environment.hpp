@@ -18,7 +18,9 @@ TriangleMesh environment_mesh(const Scene& scene, const anatomy::Anatomy* genera
 // sampled on voxels of `voxel` within `band` of its walls and left out beyond its open ends (a closest point on an
 // open edge is no wall: a probe there sees none). Exact on the voxels and linear across each, so exact in front of
 // a flat triangle; the distance's creases at the mesh's edges are rounded over a voxel.
-std::shared_ptr<const WallField> mesh_wall_field(const CollisionMesh& mesh, double voxel, double band);
+// The field shares the mesh: its samples are resolved on the mesh's triangles (the nearest of the eight voxels'
+// nearest triangles), so that it is the mesh's own signed distance wherever the voxels hold its nearest triangle.
+std::shared_ptr<const WallField> mesh_wall_field(std::shared_ptr<const CollisionMesh> mesh, double voxel, double band);
 // Its voxel for a rod of this smallest radius: the radius, within 0.25 to 1 mm, m.
 double mesh_field_voxel(double radius);
 // About how many voxels mesh_wall_field samples: the walls' area times the sampled band's width, over a voxel's volume.

@@ -75,7 +75,7 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
       checked_environment_mesh(scene, scene.instrument.base, scene.instrument.insertion.value_or(rod.total_length()),
                                smallest_radius(rod), generated ? &*generated : nullptr);
   reports = std::move(environment.reports);
-  CollisionMesh mesh(std::move(environment.mesh));
+  const auto mesh = std::make_shared<const CollisionMesh>(std::move(environment.mesh));
   std::shared_ptr<const WallField> field;
   if (scene.contact.walls == ContactSpec::Walls::distance_field) {
     const double reach = probe_reach(settings, rod);
@@ -95,7 +95,7 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
       field = generated->field;
     } else if (one_mesh) {
       const double voxel = mesh_field_voxel(smallest_radius(rod));
-      const double voxels = mesh_field_voxels(mesh, voxel, reach);
+      const double voxels = mesh_field_voxels(*mesh, voxel, reach);
       if (voxels > kMostFieldVoxels) {
         std::ostringstream s;
         s << "distance_field: the mesh's walls would take about " << voxels / 1e6 << " million voxels of " << voxel
@@ -110,7 +110,7 @@ std::unique_ptr<RodContactSolver> make_contact(const Scene& scene, const Rod& ro
                        "(aortic_arch or ica_aneurysm) or one mesh file");
     }
   }
-  return std::make_unique<RodContactSolver>(std::move(mesh), settings, std::move(field));
+  return std::make_unique<RodContactSolver>(mesh, settings, std::move(field));
 }
 }  // namespace
 
