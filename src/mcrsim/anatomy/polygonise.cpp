@@ -149,14 +149,16 @@ bool no_voxel(const BandSlabs& slabs) {
   return std::all_of(slabs.begin(), slabs.end(), [](const std::vector<BandVoxel>& s) { return s.empty(); });
 }
 
-// The band's values as a level-set grid whose voxel (i, j, k) sits at (i, j, k) * h in metres.
-openvdb::FloatGrid::Ptr value_grid(const BandSlabs& slabs, double h, double band) {
-  auto grid = openvdb::FloatGrid::create(static_cast<float>(band));
+// One member of the band's voxels (their values or their tags) as a grid whose voxel (i, j, k) sits at (i, j, k) * h
+// in metres, `background` elsewhere.
+template <class Grid, class Member>
+typename Grid::Ptr band_grid(const BandSlabs& slabs, double h, typename Grid::ValueType background,
+                             Member BandVoxel::*member) {
+  auto grid = Grid::create(background);
   grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
-  grid->setGridClass(openvdb::GRID_LEVEL_SET);
   auto accessor = grid->getAccessor();
   for (const std::vector<BandVoxel>& slab : slabs) {
-    for (const BandVoxel& v : slab) accessor.setValue(v.ijk, v.value);
+    for (const BandVoxel& v : slab) accessor.setValue(v.ijk, v.*member);
   }
   return grid;
 }
@@ -217,13 +219,8 @@ std::shared_ptr<const WallField> sample_wall_field(const TaggedDistance& distanc
   initialise_openvdb();
   const BandSlabs slabs = sample_band(distance, bounds, voxel, sampled_band(voxel, band), 1.0);
   if (no_voxel(slabs)) throw std::invalid_argument("sample_wall_field: no wall in the bounds");
-  auto grid = openvdb::Int32Grid::create(-1);
-  grid->setTransform(openvdb::math::Transform::createLinearTransform(voxel));
-  auto accessor = grid->getAccessor();
-  for (const std::vector<BandVoxel>& slab : slabs) {
-    for (const BandVoxel& v : slab) accessor.setValue(v.ijk, v.tag);
-  }
-  return std::make_shared<TaggedField>(grid, voxel, band, std::move(resolve));
+  return std::make_shared<TaggedField>(band_grid<openvdb::Int32Grid>(slabs, voxel, -1, &BandVoxel::tag), voxel, band,
+                                       std::move(resolve));
 }
 
 PolygonisedWall polygonise_wall(const Implicit& shape, const PolygoniseOptions& options) {
@@ -240,7 +237,8 @@ PolygonisedWall polygonise_wall(const Implicit& shape, const PolygoniseOptions& 
   const BandSlabs slabs =
       sample_band([&shape](const Eigen::Vector3d& p, double, int&) { return shape.value(p); }, bounds, h, band, 1.5);
   if (no_voxel(slabs)) throw std::invalid_argument("polygonise: the shape has no wall in its bounds");
-  openvdb::FloatGrid::Ptr grid = value_grid(slabs, h, band);
+  openvdb::FloatGrid::Ptr grid = band_grid<openvdb::FloatGrid>(slabs, h, static_cast<float>(band), &BandVoxel::value);
+  grid->setGridClass(openvdb::GRID_LEVEL_SET);
 
   // 3. Inside (negative) regions away from the band get the negative background, so that the mesher
   //    sees the right side everywhere.

@@ -32,12 +32,10 @@ double mesh_field_voxel(double radius) { return std::clamp(radius, 0.25e-3, 1e-3
 
 double mesh_field_voxels(const CollisionMesh& mesh, double voxel, double band) {
   double area = 0.0;
-  const TriangleMesh& m = mesh.mesh();
-  for (const Eigen::Vector3i& t : m.triangles) {
-    const Eigen::Vector3d& a = m.vertices[static_cast<std::size_t>(t[0])];
-    area +=
-        0.5 *
-        (m.vertices[static_cast<std::size_t>(t[1])] - a).cross(m.vertices[static_cast<std::size_t>(t[2])] - a).norm();
+  const int triangles = static_cast<int>(mesh.mesh().triangles.size());
+  for (int t = 0; t < triangles; ++t) {
+    const Eigen::Vector3d& a = mesh.vertex(t, 0);
+    area += 0.5 * (mesh.vertex(t, 1) - a).cross(mesh.vertex(t, 2) - a).norm();
   }
   // Both sides of a wall, and a voxel beyond the band on each (anatomy::sample_wall_field).
   return area * 2.0 * (band + 2.0 * voxel) / (voxel * voxel * voxel);

@@ -14,12 +14,11 @@ namespace mcrsim {
 // `generated` (optional) is an anatomy already generated for the scene; it is reused instead of generated again.
 TriangleMesh environment_mesh(const Scene& scene, const anatomy::Anatomy* generated = nullptr);
 
-// A loaded mesh's walls as a field (contact.walls: distance_field): its signed distance, normals into the free space,
-// sampled on voxels of `voxel` within `band` of its walls and left out beyond its open ends (a closest point on an
-// open edge is no wall: a probe there sees none). Exact on the voxels and linear across each, so exact in front of
-// a flat triangle; the distance's creases at the mesh's edges are rounded over a voxel.
-// The field shares the mesh: its samples are resolved on the mesh's triangles (the nearest of the eight voxels'
-// nearest triangles), so that it is the mesh's own signed distance wherever the voxels hold its nearest triangle.
+// A loaded mesh's walls as a field (contact.walls: distance_field): the voxels of `voxel` within `band` of its walls
+// keep its nearest triangle, and are left out beyond its open ends (a closest point on an open edge is no wall: a
+// probe there sees none). The field shares the mesh: its samples are resolved on the mesh's triangles (the nearest
+// of the eight voxels' nearest triangles, normals into the free space), so that it is the mesh's own signed distance
+// wherever the voxels hold its nearest triangle.
 std::shared_ptr<const WallField> mesh_wall_field(std::shared_ptr<const CollisionMesh> mesh, double voxel, double band);
 // Its voxel for a rod of this smallest radius: the radius, within 0.25 to 1 mm, m.
 double mesh_field_voxel(double radius);
